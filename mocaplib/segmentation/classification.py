@@ -90,6 +90,7 @@ import numpy as np
 from scipy.linalg import subspace_angles
 
 from ..errors import InputError
+from ._validation import check_frames
 
 __all__ = [
     "ClassificationSegmentation",
@@ -190,17 +191,7 @@ class ClassificationSegmentation:
 
 
 def _check_X(X: Any) -> np.ndarray:
-    X = np.asarray(X)
-    if X.ndim != 2:
-        raise InputError(f"X must be a 2-D array (frames x features); got an array of shape {X.shape}")
-    if not np.issubdtype(X.dtype, np.number) or np.iscomplexobj(X):
-        raise InputError(f"X must hold real numbers; got dtype {X.dtype}")
-    if X.shape[0] < 2 or X.shape[1] < 1:
-        raise InputError(f"X must have at least two frames and one feature; got shape {X.shape}")
-    X = X.astype(float, copy=False)
-    if not np.all(np.isfinite(X)):
-        raise InputError("X must be finite; it contains NaN or inf")
-    return X
+    return check_frames(X, min_frames=2, min_dims=1)
 
 
 def _check_variant(variant: Any) -> str:

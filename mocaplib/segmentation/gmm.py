@@ -44,6 +44,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import GaussianMixture
 
 from ..errors import InputError
+from ._validation import check_frames
 
 __all__ = [
     "GMMSegmentation",
@@ -200,22 +201,7 @@ def merge_short_runs(labels: np.ndarray, min_duration: int) -> np.ndarray:
 
 
 def _check_matrix(X: np.ndarray, constant_columns: str, constant_tol: float) -> tuple[np.ndarray, np.ndarray]:
-    X = np.asarray(X)
-    if X.ndim != 2:
-        raise InputError(f"X must be a 2-D array (frames x features); got an array of shape {X.shape}")
-    if not np.issubdtype(X.dtype, np.number) or np.issubdtype(X.dtype, np.complexfloating):
-        raise InputError(f"X must hold real numbers; got dtype {X.dtype}")
-    X = X.astype(float)
-    n, d = X.shape
-    if n == 0 or d == 0:
-        raise InputError(f"X must have at least one frame and one feature; got shape {X.shape}")
-    bad = ~np.isfinite(X)
-    if bad.any():
-        rows, cols = np.nonzero(bad)
-        raise InputError(
-            f"X holds {int(bad.sum())} NaN/inf value(s) (first at frame {rows[0] + 1}, column {cols[0]}); "
-            "expected finite values"
-        )
+    X = check_frames(X, min_frames=1, min_dims=1)
     scale = np.maximum(1.0, np.abs(X).max(axis=0))
     constant = np.ptp(X, axis=0) <= constant_tol * scale
     if constant_columns not in ("raise", "drop"):

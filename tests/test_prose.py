@@ -1,0 +1,161 @@
+"""The numbers written in the notebooks' prose agree with the committed tables.
+
+The tables in ``figures/`` are rebuilt from the library and compared byte for byte by
+``tests/test_figures.py``; this module closes the last link. A sentence in a notebook's markdown
+that quotes a table (a range, a mean, a count) is rebuilt here from the CSV and must appear in
+the notebook word for word, so a change of results cannot leave stale prose behind. When one of
+these tests fails, rerun the chapter and rewrite the sentence from the new table.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ROOT / "figures"
+
+
+def prose(notebook: str) -> str:
+    """All markdown of a notebook, whitespace collapsed to single spaces."""
+    cells = json.loads((ROOT / "notebooks" / notebook).read_text(encoding="utf-8"))["cells"]
+    text = " ".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
+    return " ".join(text.split())
+
+
+def table(name: str) -> pd.DataFrame:
+    return pd.read_csv(FIGURES / f"{name}.csv", dtype={"trial": str})
+
+
+def f2(x: float) -> str:
+    return f"{x:.2f}"
+
+
+def count(n: int) -> str:
+    """A small count as the prose writes it."""
+    words = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
+    return words[n] if 0 <= n < len(words) else str(n)
+
+
+def claims_ch3() -> list[str]:
+    t = table("table3_1_pca_cuts")
+    cuts = t[t.segment < t.segment.max()]  # the last row is the end of the motion
+    ends_vs_label = cuts.thesis_end_minus_label.abs()
+    pca_vs_end = (cuts.thesis_pca - cuts.thesis_end).set_axis(cuts.segment)
+    s = table("table3_2_scores")
+    found = s[s.trial == "86_01"].set_index("variant").n_found
+    f1 = s.pivot(index="trial", columns="variant", values="f1@1s")
+    row = cuts.set_index("segment")
+    return [
+        f"its ends differ from the label's by {ends_vs_label.min()} to {ends_vs_label.max()} frames",
+        f"lie within {pca_vs_end.loc[1:4].abs().max()} frames of its own segment ends in rows 1-4",
+        f"in row 6 it cuts {-pca_vs_end[6]} frames early",
+        f"{pca_vs_end[5]} frames late ({row.thesis_pca[5]} against its end {row.thesis_end[5]})",
+        f"The text variant finds {found['text']} cuts, the listing variant {found['listing']}",
+        f"walk → kick ({row.label_end[5]}, {int(row.text_minus_label[5])} frames late)",
+        f"kick → punch ({row.label_end[6]}, {-int(row.text_minus_label[6])} frame early)",
+        f"walk → punch ({-int(row.listing_minus_label[3])} frames early) and walk → kick "
+        f"({-int(row.listing_minus_label[5])} frames early)",
+        f"The text variant is the better of the two on {count(int((f1.text > f1.listing).sum()))} of the five "
+        "trials at 1 s",
+    ]
+
+
+def claims_ch4() -> list[str]:
+    m = table("table4_1_motion_m")
+    cuts = m[m.segment < m.segment.max()]
+    thesis = cuts.thesis_gmm_minus_human.abs()
+    ours = cuts.ours_minus_human.abs()
+    best = cuts.ours_n_init10_minus_human.abs()
+    g = table("table4_2_gmm_scores")
+    true1 = g[(g.k_choice == "true") & (g.n_init == 1)].set_index("trial")
+    true10 = g[(g.k_choice == "true") & (g.n_init == 10)].set_index("trial")
+    bic = g[g.k_choice == "bic"].set_index("trial")
+    listing = g[g.k_choice == "listing"].set_index("trial")
+    spread = table("table4_3_gmm_seed_spread")
+    s01 = spread[(spread.k_choice == "true") & (spread.trial == "86_01")].f1_1s
+    s11 = spread[(spread.k_choice == "true") & (spread.trial == "86_11")].f1_1s
+    sbic = spread[spread.k_choice == "bic"].f1_1s
+    inner = table("table4_4_gmm_changes_in_segments")
+    inner11 = inner[inner.trial == "86_11"].inner_changes
+    inner14 = inner[inner.trial == "86_14"].inner_changes
+    ks = sorted(set(bic.K))
+    listing_k = listing.K.value_counts()
+    other_k = listing.K[listing.K != listing_k.idxmax()]
+    return [
+        f"lie {thesis.min()}-{thesis.max()} frames (mean {thesis.mean():.0f}) from the human cuts",
+        f"Ours with seed 0 lie {ours.min()}-{ours.max()} frames (mean {ours.mean():.0f}) from them",
+        f"our fit makes {count(int(m.other_changes.sum()))} more changes",
+        f"The best of 10 starts gives exactly six changes, {best.min()}-{best.max()} frames (mean {best.mean():.0f})",
+        f"on 86_01 it ranges from {f2(s01.min())} to {f2(s01.max())} (median {f2(s01.median())}), "
+        f"on 86_11 from {f2(s11.min())} to {f2(s11.max())}",
+        f"raises the mean F1 at 1 s over the five trials from {f2(true1.f1_1s.mean())} to {f2(true10.f1_1s.mean())}",
+        f"lowers it on 86_09 ({f2(true1.f1_1s['86_09'])} to {f2(true10.f1_1s['86_09'])}) and on 86_14 "
+        f"({f2(true1.f1_1s['86_14'])} to {f2(true10.f1_1s['86_14'])}, {true10.n_label_changes['86_14']} changes)",
+        f"With K by BIC the F1 stays between {f2(sbic.min())} and {f2(sbic.max())} whatever the seed",
+        "the raw cuts score F1 (1 s) " + ", ".join(f2(x) for x in true1.f1_1s) + " on 86_01, 86_09, 86_10, 86_11, 86_14",
+        f"Choosing K by BIC gives K = {ks[0] if len(ks) == 1 else ks}, the top of the range, "
+        f"{bic.n_label_changes.min()}-{bic.n_label_changes.max()} changes and F1 {f2(bic.f1_1s.min())}-{f2(bic.f1_1s.max())}",
+        f"The listing's own loop stops at K = {listing_k.idxmax()} "
+        + "".join(f"(K = {k} on {t}) " for t, k in other_k.items())
+        + "and gives F1 " + ", ".join(f2(x) for x in listing.f1_1s),
+        f"Seed 0 makes {true1.n_label_changes.min()} to {true1.n_label_changes.max()} changes for "
+        f"{true1.n_true_cuts.min()}-{true1.n_true_cuts.max()} human cuts",
+        f"make up to {inner11.max()} changes inside a rotation segment ({inner11.sum()} of its "
+        f"{true1.n_label_changes['86_11']} changes",
+        f"of 86_14 makes up to {inner14.max()} in one segment",
+        f"86_11 drops from {true1.n_label_changes['86_11']} changes to {true1['n_cuts_merged_0.5s']['86_11']} "
+        f"and F1 at 1 s rises from {f2(true1.f1_1s['86_11'])} to {f2(true1['f1_1s_merged_0.5s']['86_11'])}",
+        f"(frame accuracy {f2(true1.frame_accuracy['86_01'])} with seed 0, {f2(true10.frame_accuracy['86_01'])} "
+        "with the best of 10 starts)",
+    ]
+
+
+def claims_ch5() -> list[str]:
+    from mocaplib.standins import load_recipe, usable_ranges
+
+    def length(rows) -> int:
+        return sum(r.last - r.first + 1 for r in rows)
+
+    pool = usable_ranges()
+    walks = sorted((last - first + 1 for _, _, first, last in pool["walk"]), reverse=True)
+    walk_segments = sum(1 for r in load_recipe("table5_3") if r.behaviour == "walk")
+    others = sorted(
+        (sum(last - first + 1 for _, _, first, last in v) for k, v in pool.items() if not k.startswith("walk")),
+        reverse=True,
+    )
+    return [
+        f"{count(walk_segments)} walking segments give at most {sum(walks[:walk_segments])} frames, and the three "
+        f"next behaviours have {others[0]}, {others[1]} and {others[2]} usable frames",
+        f"The stand-in has {length(load_recipe('table5_3')):,} frames (the Table 5.1 stand-in "
+        f"{length(load_recipe('table5_1'))}, thesis 7217)",
+    ]
+
+
+@pytest.mark.parametrize(
+    "notebook, claims",
+    [("03_pca.ipynb", claims_ch3), ("04_gmm.ipynb", claims_ch4), ("05_classification.ipynb", claims_ch5)],
+    ids=["ch3", "ch4", "ch5"],
+)
+def test_prose_quotes_the_tables(notebook, claims):
+    text = prose(notebook)
+    missing = [c for c in claims() if c not in text]
+    assert not missing, f"{notebook}: these sentences, rebuilt from figures/, are not in the notebook:\n" + "\n".join(missing)
+
+
+def test_a_stale_sentence_is_caught(tmp_path, monkeypatch):
+    """The check can fail: a table changed by one frame no longer matches the prose."""
+    t = table("table3_1_pca_cuts")
+    t.loc[0, "thesis_end_minus_label"] = -17  # was -18: the range 15 to 38 is unchanged
+    t.loc[2, "thesis_end_minus_label"] = -37  # was -38: now the range is 15 to 37
+    (tmp_path / "table3_1_pca_cuts.csv").write_text(t.to_csv(index=False))
+    for other in FIGURES.glob("table3_*.csv"):
+        if other.name != "table3_1_pca_cuts.csv":
+            (tmp_path / other.name).write_bytes(other.read_bytes())
+    monkeypatch.setattr(sys.modules[__name__], "FIGURES", tmp_path)
+    text = prose("03_pca.ipynb")
+    assert [c for c in claims_ch3() if c not in text] == ["its ends differ from the label's by 15 to 37 frames"]
