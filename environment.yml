@@ -26,6 +26,12 @@ dependencies:
   - tqdm=4.70.1
   - ruptures=1.1.10
   - setuptools=84.2.1
+  - ipywidgets=8.1.9
+  - joblib=1.6.0
+  - sphinx=9.0.4
+  - myst-nb=1.4.0
+  - furo=2025.12.19
+  - jupyter-server-mathjax=0.2.6
   - pip:
       - opencv-contrib-python-headless==4.14.0.94
       - -e .

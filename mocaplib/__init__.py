@@ -8,6 +8,7 @@ The import name is ``mocaplib``; the distribution is ``mocap-segmentation-replic
 (the name ``mocaplib`` on PyPI belongs to an unrelated package).
 """
 
+from .about import show_versions
 from .amc import CMU_FPS, Motion, read_amc, write_amc
 from .asf import Bone, Root, Skeleton, read_asf
 from .data import load_skeleton, load_trial, locate
@@ -59,6 +60,7 @@ def __getattr__(name: str):
 __version__ = "0.1.0"
 
 __all__ = [
+    "show_versions",
     "CMU_FPS",
     "Motion",
     "read_amc",

@@ -24,7 +24,7 @@ _REGISTRY: dict[str, Callable[[], Any]] = {}
 _NOT_EXACT: set[str] = set()
 
 #: Fixed PNG settings: no "Software" entry (it names the matplotlib version), a fixed dpi.
-PNG_OPTIONS: dict[str, Any] = {"dpi": 100, "metadata": {"Software": None}}
+PNG_OPTIONS: dict[str, Any] = {"dpi": 150, "metadata": {"Software": None}}
 
 
 def output(filename: str, exact: bool = True) -> Callable[[Callable[..., Any]], Callable[..., Any]]:

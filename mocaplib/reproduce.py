@@ -2,7 +2,9 @@
 
 All notebooks run from this one Python process (papermill's import cost is paid once), each in
 the venv's ``python3`` kernel with ``notebooks/`` as working directory; outputs are kept and the
-timestamps papermill writes into the metadata are removed, so a rerun changes only what changed.
+timestamps papermill writes into the metadata are removed, and the outputs of cells tagged
+``volatile`` (running times, the git commit: see :mod:`mocaplib.about`) are cleared, so a rerun of
+unchanged code on unchanged data leaves every notebook byte-identical.
 
 Usage: ``python -m mocaplib.reproduce [NOTEBOOK ...]`` (default: every ``notebooks/*.ipynb``).
 """
@@ -15,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from .about import VOLATILE_TAG
 from .data import PROJECT_ROOT
 
 NOTEBOOKS_DIR = PROJECT_ROOT / "notebooks"
@@ -25,13 +28,20 @@ _VOLATILE_CELL_KEYS = ("papermill", "execution")
 
 
 def strip_volatile_metadata(path: Path) -> None:
-    """Remove run timestamps from a notebook's metadata (outputs and execution counts stay)."""
+    """Remove run timestamps from a notebook's metadata and the outputs of ``volatile`` cells.
+
+    Other outputs and execution counts stay (nbval compares them). A volatile cell keeps no
+    execution count either, so nbval runs it without comparing anything.
+    """
     notebook = json.loads(path.read_text(encoding="utf-8"))
     for key in _VOLATILE_NOTEBOOK_KEYS:
         notebook.get("metadata", {}).pop(key, None)
     for cell in notebook.get("cells", []):
         for key in _VOLATILE_CELL_KEYS:
             cell.get("metadata", {}).pop(key, None)
+        if cell.get("cell_type") == "code" and VOLATILE_TAG in cell.get("metadata", {}).get("tags", []):
+            cell["outputs"] = []
+            cell["execution_count"] = None
     path.write_text(json.dumps(notebook, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
@@ -56,11 +66,12 @@ def main(argv: list[str] | None = None) -> int:
         print("no notebooks found in notebooks/", file=sys.stderr)
         return 1
     total = 0.0
-    for path in paths:
+    for number, path in enumerate(paths, start=1):
+        print(f"[{number}/{len(paths)}] {path.name}: running ...", flush=True)
         seconds = execute(Path(path).resolve())
         total += seconds
-        print(f"{path.name}: {seconds:.1f} s")
-    print(f"all notebooks: {total:.1f} s")
+        print(f"[{number}/{len(paths)}] {path.name}: done in {seconds:.1f} s", flush=True)
+    print(f"all {len(paths)} notebooks: {total:.1f} s")
     return 0
 
 

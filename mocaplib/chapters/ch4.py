@@ -34,6 +34,7 @@ from sklearn.decomposition import PCA
 from threadpoolctl import threadpool_limits
 
 from .. import evaluation
+from ..cache import disk_cached
 from ..amc import CMU_FPS
 from ..data import load_trial
 from ..features import joint_angles
@@ -111,9 +112,9 @@ def features(trial: str) -> np.ndarray:
     return X
 
 
-@functools.lru_cache(maxsize=None)
+@disk_cached
 def run_gmm(trial: str, k: int | str = "true", seed: int = SEED, n_init: int = 1) -> GMMSegmentation:
-    """GMM segmentation of a trial with the chapter's settings (cached).
+    """GMM segmentation of a trial with the chapter's settings (stored: :mod:`mocaplib.cache`).
 
     ``k``: an int, ``"true"`` (the number of labelled behaviours of the trial), ``"bic"``
     (BIC over :data:`~mocaplib.segmentation.gmm.DEFAULT_BIC_RANGE`) or ``"listing"``.

@@ -15,12 +15,12 @@ The methods and their label-free rules are in :mod:`mocaplib.benchmark`.
 
 from __future__ import annotations
 
-import functools
 
 import numpy as np
 import pandas as pd
 
 from ..benchmark import METHODS, TRIALS, MethodRun, run_method
+from ..cache import disk_cached
 from ..data import load_trial
 from ..evaluation import evaluate_trial
 from ..features import joint_angles
@@ -39,7 +39,7 @@ HUMAN = "human (Time2State vs Zhou)"
 SCALING_LENGTHS = (1000, 2000, 4000, 7583)
 
 
-@functools.lru_cache(maxsize=1)
+@disk_cached
 def benchmark_runs(trials: tuple[str, ...] = TRIALS) -> tuple[tuple[str, MethodRun], ...]:
     """``(trial, run)`` for every trial and method (cached: one run serves every output)."""
     runs = []
@@ -125,7 +125,7 @@ def table_6_3_times() -> pd.DataFrame:
     return pd.DataFrame(rows).pivot(index="method", columns="trial", values="seconds").reindex([m.name for m in METHODS]).reset_index()
 
 
-@functools.lru_cache(maxsize=1)
+@disk_cached
 def scaling_runs() -> pd.DataFrame:
     """Wall time of every method against sequence length (prefixes of 86_10, then all five
     trials concatenated); methods told K get the number of labelled cuts inside the prefix."""
