@@ -1,12 +1,24 @@
-"""Finding the CMU data files described in ``data_manifest/``.
+"""Finding the CMU data files described in the data manifest.
 
-The project never carries the data. ``data_manifest/files.csv`` lists every file it uses (path,
-CMU URL, sha256, frames, origin); this module finds each one at run time, in this order:
+The project never carries the data. The manifest (``data_manifest/files.csv`` in the repository,
+installed as the package ``mocaplib.data_manifest`` and read with :mod:`importlib.resources`)
+lists every file it uses (path, CMU URL, sha256, frames, origin); this module finds each one at
+run time, in this order:
 
 1. ``$MOCAPLIB_DATA/<path>`` if the environment variable is set;
-2. the local mirror ``../shared/data/cmu/<path>`` next to the checkout;
-3. the user cache (``$MOCAPLIB_CACHE`` or ``pooch.os_cache("mocaplib")``), filled on first use by downloading the CMU
-   URL with pooch (atomic write; the sha256 is verified for files whose origin is ``original``).
+2. a local mirror: the folder ``shared/data/cmu/`` beside the repository checkout this package
+   runs from, or in the working directory or one of its parents;
+3. the user cache (``$MOCAPLIB_CACHE`` or ``pooch.os_cache("mocaplib")``), filled on first use by
+   downloading the CMU URL with pooch.
+
+Every copy is verified before it is used. Files whose origin is ``original`` or ``third-party``
+must have the manifest's sha256. The three ``regenerated`` trials (86_10, 86_11, 86_14; see
+``PROVENANCE`` in the mirror) are fixed files too, and the manifest holds their sha256: a copy
+with those bytes is used as it is. A copy with other bytes (CMU's own file has other bytes) is
+used only if it reads as a complete AMC file of the subject's skeleton with the manifest's number
+of frames; it is then used with a warning, anything else is refused. A download is written to a
+temporary file, verified the same way, and only then moved into the cache, with its sha256
+beside it (``<file>.sha256``) so that a later change of the cached copy is detected.
 
 Set ``MOCAPLIB_OFFLINE=1`` to forbid downloads (the tests do).
 """
@@ -16,13 +28,16 @@ from __future__ import annotations
 import csv
 import functools
 import hashlib
+import importlib.resources
 import os
+import shutil
+import tempfile
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .errors import DataNotFoundError
+from .errors import DataNotFoundError, InputError, MocapFormatError
 
 if TYPE_CHECKING:
     from .amc import Motion
@@ -39,8 +54,24 @@ __all__ = [
     "MANIFEST_DIR",
 ]
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
-MANIFEST_DIR = PROJECT_ROOT / "data_manifest"
+
+def _checkout_root() -> Path | None:
+    """The repository checkout this package is imported from, or ``None`` when installed."""
+    root = Path(__file__).resolve().parent.parent
+    if (root / "pyproject.toml").is_file() and (root / "data_manifest" / "files.csv").is_file():
+        return root
+    return None
+
+
+#: The repository checkout this package runs from; installed from a wheel, the working directory
+#: (``figures/`` and ``notebooks/`` are then looked for there, never inside site-packages).
+PROJECT_ROOT = _checkout_root() or Path.cwd()
+
+#: The manifest folder (``data_manifest/`` of the checkout, or the installed package data).
+MANIFEST_DIR = Path(os.fspath(importlib.resources.files("mocaplib.data_manifest")))
+
+#: Where a local mirror is looked for, relative to a checkout or a working directory.
+MIRROR_SUBPATH = Path("shared") / "data" / "cmu"
 
 
 @dataclass(frozen=True)
@@ -88,6 +119,10 @@ def manifest() -> dict[str, ManifestEntry]:
 
 
 def _entry(name: str) -> ManifestEntry:
+    if not isinstance(name, str):
+        raise InputError(
+            f"expected a trial id or manifest path as a string (for example '86_01' or '86/86.asf'), got {name!r} of type {type(name).__name__}"
+        )
     table = manifest()
     if name in table:
         return table[name]
@@ -107,9 +142,22 @@ def search_locations() -> list[tuple[str, Path]]:
     places: list[tuple[str, Path]] = []
     if os.environ.get("MOCAPLIB_DATA"):
         places.append(("$MOCAPLIB_DATA", Path(os.environ["MOCAPLIB_DATA"])))
-    places.append(("local mirror", PROJECT_ROOT.parent / "shared" / "data" / "cmu"))
+    places.append(("local mirror", _mirror_dir()))
     places.append(("user cache", _cache_dir()))
     return places
+
+
+def _mirror_dir() -> Path:
+    """``shared/data/cmu`` beside the checkout, else the first one in the working directory or a
+    parent of it; if there is none, the path beside the checkout (or the working directory) is
+    reported as the place looked at."""
+    bases = [PROJECT_ROOT.parent]
+    cwd = Path.cwd()
+    bases += [cwd, *cwd.parents]
+    for base in bases:
+        if (base / MIRROR_SUBPATH).is_dir():
+            return base / MIRROR_SUBPATH
+    return bases[0] / MIRROR_SUBPATH
 
 
 def _cache_dir() -> Path:
@@ -133,18 +181,50 @@ def _sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
+def _content_problem(entry: ManifestEntry, path: Path) -> str | None:
+    """Why a copy of a regenerated trial with other bytes is not usable, or ``None`` if it reads
+    as a complete AMC file of its subject's skeleton with the manifest's number of frames."""
+    if entry.kind != "motion":
+        return "only motion files can be checked by content"
+    from .amc import read_amc
+
+    try:
+        motion = read_amc(path, load_skeleton(entry.subject), fps=entry.fps or 120.0)
+    except (MocapFormatError, InputError, UnicodeDecodeError, OSError) as exc:
+        return f"it does not read as an AMC file of subject {entry.subject} ({exc})"
+    if entry.frames is not None and motion.n_frames != entry.frames:
+        return f"it has {motion.n_frames} frames, the manifest says {entry.frames}"
+    return None
+
+
 def _check(entry: ManifestEntry, path: Path, where: str) -> Path:
     actual = _sha256(path)
     if actual == entry.sha256:
         return path
+    sidecar = path.with_name(path.name + ".sha256")
+    if where == "user cache" and sidecar.is_file():
+        recorded = sidecar.read_text(encoding="ascii", errors="replace").strip()
+        if actual == recorded:
+            return path  # a verified download of CMU's own file (see _download)
+        raise DataNotFoundError(
+            f"{path} ({where}) has sha256 {actual}, but {recorded} was recorded when it was downloaded "
+            f"and verified; the cached copy was changed: delete it to fetch it again"
+        )
     if entry.verifiable:
         raise DataNotFoundError(
             f"{path} ({where}) has sha256 {actual}, but data_manifest/files.csv expects {entry.sha256} "
             f"for {entry.file}; the file is damaged or a different version: delete it to fetch it again"
         )
+    problem = _content_problem(entry, path)
+    if problem is not None:
+        raise DataNotFoundError(
+            f"{path} ({where}) is not the regenerated copy of {entry.file} (sha256 {actual}, manifest {entry.sha256}) "
+            f"and cannot be used instead: {problem}. Delete it, or point MOCAPLIB_DATA at a good copy"
+        )
     warnings.warn(
-        f"{path}: sha256 differs from the mirror's regenerated copy of {entry.file} "
-        "(expected when this is CMU's original file); values may differ by up to 5e-5 deg",
+        f"{path}: not the regenerated copy of {entry.file} described in the manifest (sha256 {actual}); "
+        f"it reads as a complete trial of {entry.frames} frames and is used (CMU's original file differs from "
+        "the regenerated one by up to 5e-5 deg)",
         stacklevel=3,
     )
     return path
@@ -189,26 +269,36 @@ def locate(name: str, download: bool | None = None) -> Path:
 
 
 def _download(entry: ManifestEntry, cache: Path, tried: str) -> Path:
+    """Download into a temporary file, verify it, and only then move it into the cache."""
     import pooch
 
     known_hash = f"sha256:{entry.sha256}" if entry.verifiable else None
     target = cache / entry.file
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".download-", dir=target.parent))
     try:
-        # pooch downloads to a temporary file and moves it into place only once complete and
-        # verified, so an interrupted or corrupted download leaves nothing behind.
-        fetched = pooch.retrieve(
-            url=entry.url,
-            known_hash=known_hash,
-            fname=target.name,
-            path=target.parent,
-            progressbar=False,
-        )
-    except Exception as exc:  # network errors, HTTP errors, hash mismatch
-        raise DataNotFoundError(
-            f"{entry.file} was not found locally and downloading {entry.url} failed ({exc}). Looked at:\n{tried}\n"
-            "Fix: set MOCAPLIB_DATA to a folder that holds the file, or retry with network access."
-        ) from exc
-    return Path(fetched)
+        try:
+            # pooch checks the hash of verifiable files itself and never leaves a partial file.
+            fetched = Path(pooch.retrieve(url=entry.url, known_hash=known_hash, fname=target.name, path=staging, progressbar=False))
+        except Exception as exc:  # network errors, HTTP errors, hash mismatch
+            raise DataNotFoundError(
+                f"{entry.file} was not found locally and downloading {entry.url} failed ({exc}). Looked at:\n{tried}\n"
+                "Fix: set MOCAPLIB_DATA to a folder that holds the file, or retry with network access."
+            ) from exc
+        actual = _sha256(fetched)
+        if not entry.verifiable and actual != entry.sha256:
+            problem = _content_problem(entry, fetched)
+            if problem is not None:
+                raise DataNotFoundError(
+                    f"downloading {entry.url} gave a file that is not a usable copy of {entry.file}: {problem}; nothing was cached"
+                )
+            record = staging / (target.name + ".sha256")
+            record.write_text(actual + "\n", encoding="ascii")
+            os.replace(record, target.with_name(target.name + ".sha256"))
+        os.replace(fetched, target)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return target
 
 
 @functools.lru_cache(maxsize=8)

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .data import MANIFEST_DIR, locate
-from .errors import MocapFormatError
+from .errors import InputError, MocapFormatError
 
 __all__ = ["LabelledSegment", "TrialLabels", "load_labels", "parse_zhou_labels", "LABEL_SOURCES"]
 
@@ -175,31 +175,34 @@ def load_labels(trial: str, source: str = "zhou") -> TrialLabels:
 
     Raises
     ------
-    KeyError
-        If the source does not label the trial.
+    InputError
+        If ``trial`` is not a trial id string, the source is unknown, or the source does not
+        label the trial (the message lists the trials it labels).
     MocapFormatError
         If the file breaks the ordering rules without a registered correction.
     """
     if source not in LABEL_SOURCES:
-        raise ValueError(f"unknown label source {source!r}; expected one of {', '.join(LABEL_SOURCES)}")
+        raise InputError(f"unknown label source {source!r}; expected one of {', '.join(LABEL_SOURCES)}")
+    if not isinstance(trial, str) or len(trial.split("_")) != 2 or not all(p.isascii() and p.isdigit() for p in trial.split("_")):
+        raise InputError(f"expected a trial id such as '86_01' (a string), got {trial!r}")
     path = locate(LABEL_SOURCES[source])
     corrections = _corrections(source)
     if source == "zhou":
         table = parse_zhou_labels(path)
         if trial not in table:
-            raise KeyError(f"{path.name} has no labels for {trial!r}; it labels {', '.join(table)}")
+            raise InputError(f"{path.name} has no labels for {trial!r}; it labels {', '.join(table)}")
         rows = table[trial]
     elif source == "krueger":
         data = json.loads(path.read_text(encoding="utf-8"))
         index = int(trial.split("_")[1]) - 1
         if not trial.startswith("86_") or not 0 <= index < len(data["gt"]):
-            raise KeyError(f"{path.name} labels 86_01 ... 86_{len(data['gt']):02d}, not {trial!r}")
+            raise InputError(f"{path.name} labels 86_01 ... 86_{len(data['gt']):02d}, not {trial!r}")
         rows = [(label, a, b, c, 0) for label, (a, b, c) in zip(data["annotations"][index], data["gt"][index])]
     else:
         data = json.loads(path.read_text(encoding="utf-8"))
         key = f"amc_{trial}"
         if key not in data["trials"]:
-            raise KeyError(f"{path.name} has no labels for {trial!r}; it labels {', '.join(k[4:] for k in data['trials'])}")
+            raise InputError(f"{path.name} has no labels for {trial!r}; it labels {', '.join(k[4:] for k in data['trials'])}")
         rows = [(f"state{state}", end, end, end, 0) for end, state in data["trials"][key]["cuts"]]
     segments, applied = _segments(rows, trial, str(path), corrections)
     return TrialLabels(trial=trial, source=source, segments=segments, corrections=applied)

@@ -40,6 +40,7 @@ def isolated(tmp_path, monkeypatch):
     monkeypatch.delenv("MOCAPLIB_DATA", raising=False)
     monkeypatch.setattr(data, "PROJECT_ROOT", tmp_path / "checkout" / "main")
     monkeypatch.setenv("MOCAPLIB_CACHE", str(tmp_path / "cache"))
+    monkeypatch.chdir(tmp_path)  # the mirror is also looked for from the working directory up
     return tmp_path
 
 
@@ -87,12 +88,47 @@ def test_damaged_original_is_refused(tmp_path, monkeypatch):
         data.locate("02_03")
 
 
-def test_regenerated_file_with_other_bytes_only_warns(tmp_path, monkeypatch):
+def test_regenerated_file_with_other_bytes_but_complete_content_only_warns(tmp_path, monkeypatch):
     (tmp_path / "86").mkdir()
     (tmp_path / "86" / "86_10.amc").write_bytes(data.locate("86_10").read_bytes().replace(b"\n", b"\r\n"))
     monkeypatch.setenv("MOCAPLIB_DATA", str(tmp_path))
-    with pytest.warns(UserWarning, match="regenerated copy"):
+    with pytest.warns(UserWarning, match="not the regenerated copy .* reads as a complete trial of 7583 frames"):
         assert data.locate("86_10") == tmp_path / "86" / "86_10.amc"
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda b: b[: len(b) // 2],  # truncated download
+        lambda b: b"<html><body>404 Not Found</body></html>\n",  # an error page
+        lambda b: b.replace(b"\n1000\n", b"\n", 1),  # a frame header missing
+    ],
+    ids=["truncated", "html", "frame-missing"],
+)
+def test_damaged_regenerated_copy_is_refused_not_warned_about(tmp_path, monkeypatch, damage):
+    (tmp_path / "86").mkdir()
+    (tmp_path / "86" / "86_11.amc").write_bytes(damage(data.locate("86_11").read_bytes()))
+    monkeypatch.setenv("MOCAPLIB_DATA", str(tmp_path))
+    with pytest.raises(DataNotFoundError, match="is not the regenerated copy of 86/86_11.amc .* cannot be used"):
+        data.locate("86_11")
+
+
+def test_mirror_is_found_from_the_working_directory_when_not_in_a_checkout(tmp_path, monkeypatch):
+    monkeypatch.delenv("MOCAPLIB_DATA", raising=False)
+    mirror = data.locate("02_03").parents[1]
+    monkeypatch.setattr(data, "PROJECT_ROOT", tmp_path / "site-packages")
+    project = tmp_path / "work" / "analysis" / "notebooks"
+    project.mkdir(parents=True)
+    (tmp_path / "work" / "shared" / "data").mkdir(parents=True)
+    (tmp_path / "work" / "shared" / "data" / "cmu").symlink_to(mirror)
+    monkeypatch.chdir(project)
+    assert data.locate("02_03") == tmp_path / "work" / "shared" / "data" / "cmu" / "02" / "02_03.amc"
+
+
+@pytest.mark.parametrize("bad", [8609, 86.01, None, ("86", "01")])
+def test_load_trial_with_a_non_string_says_what_is_expected(bad):
+    with pytest.raises(mocaplib.InputError, match="expected a trial id or manifest path as a string"):
+        mocaplib.load_trial(bad)
 
 
 @pytest.fixture
@@ -131,6 +167,39 @@ def test_corrupt_download_leaves_nothing_behind(isolated, local_server, monkeypa
     _point_manifest_at(monkeypatch, "02/02_03.amc", f"{base}/02_03.amc")
     with pytest.raises(DataNotFoundError, match="downloading .* failed"):
         data.locate("02_03", download=True)
+    cache = isolated / "cache"
+    assert not cache.exists() or [p for p in cache.rglob("*") if p.is_file()] == []
+
+
+def _regenerated_download_setup(isolated, local_server, monkeypatch, payload: bytes):
+    """Serve ``payload`` as 86_14 (a regenerated trial) with the skeleton findable."""
+    root, base = local_server
+    (root / "86_14.amc").write_bytes(payload)
+    skeletons = isolated / "skeletons"
+    (skeletons / "86").mkdir(parents=True)
+    shutil.copy(Path(__file__).resolve().parents[2] / "shared" / "data" / "cmu" / "86" / "86.asf", skeletons / "86" / "86.asf")
+    monkeypatch.setenv("MOCAPLIB_DATA", str(skeletons))
+    _point_manifest_at(monkeypatch, "86/86_14.amc", f"{base}/86_14.amc")
+
+
+def test_download_of_a_regenerated_trial_with_cmu_bytes_is_verified_by_content_and_recorded(isolated, local_server, monkeypatch):
+    original = (Path(__file__).resolve().parents[2] / "shared" / "data" / "cmu" / "86" / "86_14.amc").read_bytes()
+    other_bytes = original.replace(b"\n", b"\r\n")  # stands in for CMU's own file: same content, other bytes
+    _regenerated_download_setup(isolated, local_server, monkeypatch, other_bytes)
+    path = data.locate("86_14", download=True)
+    assert path == isolated / "cache" / "86" / "86_14.amc" and path.read_bytes() == other_bytes
+    recorded = path.with_name("86_14.amc.sha256").read_text().strip()
+    assert recorded == hashlib.sha256(other_bytes).hexdigest()
+    assert data.locate("86_14", download=False) == path  # verified against the record, no warning needed
+    path.write_bytes(other_bytes[:-100])  # the cached copy changes afterwards
+    with pytest.raises(DataNotFoundError, match="was recorded when it was downloaded"):
+        data.locate("86_14", download=False)
+
+
+def test_an_error_page_downloaded_for_a_regenerated_trial_is_never_cached(isolated, local_server, monkeypatch):
+    _regenerated_download_setup(isolated, local_server, monkeypatch, b"<html>Service Unavailable</html>\n")
+    with pytest.raises(DataNotFoundError, match="not a usable copy of 86/86_14.amc.*nothing was cached"):
+        data.locate("86_14", download=True)
     cache = isolated / "cache"
     assert not cache.exists() or [p for p in cache.rglob("*") if p.is_file()] == []
 

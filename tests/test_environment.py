@@ -5,6 +5,8 @@ from __future__ import annotations
 import re
 import tomllib
 
+from packaging.requirements import Requirement
+
 from mocaplib.data import PROJECT_ROOT
 
 
@@ -27,10 +29,10 @@ def _environment_yml() -> dict[str, str]:
     return pins
 
 
-def _pyproject() -> dict[str, str]:
+def _pyproject() -> dict[str, Requirement]:
     project = tomllib.loads((PROJECT_ROOT / "pyproject.toml").read_text())["project"]
     specs = list(project["dependencies"]) + [s for group in project["optional-dependencies"].values() for s in group]
-    return {name.lower(): version for name, version in (s.split("==") for s in specs)}
+    return {Requirement(s).name.lower(): Requirement(s) for s in specs}
 
 
 def test_every_top_level_pin_is_in_the_lock_with_the_same_version():
@@ -43,14 +45,20 @@ def test_environment_yml_matches_the_top_level_pins():
     assert _environment_yml() == _top_level()
 
 
-def test_pyproject_pins_agree_with_the_lock():
+def test_the_lock_satisfies_the_pyproject_ranges():
     lock = _lock()
     pyproject = _pyproject()
     assert pyproject, "pyproject.toml declares no dependencies"
-    for name, version in pyproject.items():
-        assert lock.get(name) == version, name
+    for name, requirement in pyproject.items():
+        assert name in lock, name
+        assert requirement.specifier.contains(lock[name]), f"{name}: lock {lock[name]} is outside {requirement.specifier}"
     # everything the project declares is also a top-level pin (setuptools only builds it)
     assert set(pyproject) | {"setuptools"} == set(_top_level())
+
+
+def test_pyproject_declares_ranges_not_exact_pins():
+    # exact pins would force other environments to downgrade; the lock keeps the exact versions
+    assert [name for name, r in _pyproject().items() if any(spec.operator == "==" for spec in r.specifier)] == []
 
 
 def test_lock_has_hashes_for_every_package():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mocaplib
-from mocaplib import MocapFormatError
+from mocaplib import InputError, MocapFormatError
 from mocaplib.labels import _segments, parse_zhou_labels
 from mocaplib.data import locate
 
@@ -62,12 +62,19 @@ def test_time2state_ends_are_read_as_last_frames():
 
 
 def test_unknown_trial_and_source():
-    with pytest.raises(KeyError, match="86_99"):
+    with pytest.raises(InputError, match="86_99"):
         mocaplib.load_labels("86_99")
-    with pytest.raises(KeyError, match="86_04"):
+    with pytest.raises(InputError, match="86_04"):
         mocaplib.load_labels("86_04", "time2state")
-    with pytest.raises(ValueError, match="unknown label source"):
+    with pytest.raises(InputError, match="unknown label source"):
         mocaplib.load_labels("86_01", "nobody")
+
+
+@pytest.mark.parametrize("source", ["zhou", "krueger", "time2state"])
+@pytest.mark.parametrize("trial", ["02_01", 8609, "8609", "86_x1", "86-01"])
+def test_a_trial_without_labels_is_a_typed_error_that_says_what_is_expected(trial, source):
+    with pytest.raises(InputError, match=r"86_01|trial id such as"):
+        mocaplib.load_labels(trial, source)
 
 
 def test_malformed_label_file(tmp_path):
