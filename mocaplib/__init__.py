@@ -36,6 +36,7 @@ from .segmentation.classification import (
 )
 from .segmentation.pca import PCASegmentation, SegmentBasis, segment_bases, segment_pca
 from .segmentation.ppca import PPCASegmentation, segment_ppca
+from .segmentation.changepoints import ChangepointSegmentation, segment_changepoints
 from .standins import StandIn, build_standin
 
 # Heavier imports (scikit-learn, OpenCV) load on first use: `import mocaplib` stays quick.
@@ -106,6 +107,8 @@ __all__ = [
     "segment_pca",
     "PPCASegmentation",
     "segment_ppca",
+    "ChangepointSegmentation",
+    "segment_changepoints",
     "StandIn",
     "build_standin",
     *_LAZY,

@@ -4,18 +4,50 @@
   (its listing's columns 7:62), in degrees as in the file.
 * :func:`quaternion_pose`: Barbic et al.'s pose, 14 joint rotations as unit quaternions (56-D).
 * :func:`joint_positions`: world joint positions from forward kinematics, optionally root-relative.
+
+Preprocessing steps (each a pure function of a ``frames x features`` array; :func:`preprocess`
+composes them in this order and records what it did):
+
+* :func:`drop_constant_columns`: remove features that never move (six of the 56 CMU joint angles,
+  e.g. ``rclavicle.ry``, are constant in every subject-86 trial).
+* :func:`standardise`: per trial, subtract each column's mean over the trial's frames and divide
+  by its population standard deviation (``ddof=0``) over the same frames, so every feature has
+  mean 0 and variance 1 in that trial; a method that compares columns on one scale then weighs
+  every joint angle alike instead of the ones with the widest range in degrees.
+* :func:`resample`: lower the frame rate by an integer factor, each output frame the mean of a
+  block of consecutive input frames (a box low-pass filter, then decimation).
+  :func:`cuts_to_source_frames` maps cuts found at the lower rate back to input frame numbers
+  exactly, and :func:`cuts_to_resampled_frames` the other way.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .amc import Motion
+from .amc import CMU_FPS, Motion
 from .asf import axis_matrices
+from .errors import InputError
 from .kinematics import forward_kinematics
 
-__all__ = ["joint_angles", "joint_angle_channels", "quaternion_pose", "BARBIC_JOINTS", "joint_positions"]
+__all__ = [
+    "joint_angles",
+    "joint_angle_channels",
+    "quaternion_pose",
+    "BARBIC_JOINTS",
+    "joint_positions",
+    "CONSTANT_TOLERANCE",
+    "drop_constant_columns",
+    "standardise",
+    "resample_factor",
+    "resample",
+    "cuts_to_source_frames",
+    "cuts_to_resampled_frames",
+    "PreprocessedFrames",
+    "preprocess",
+]
 
 #: The 14 joints of Barbic et al.'s quaternion pose (SPEC.md, from the paper's secondary sources).
 BARBIC_JOINTS = (
@@ -103,3 +135,230 @@ def joint_positions(motion: Motion, relative_to_root: bool = True) -> np.ndarray
     if relative_to_root:
         positions = positions[:, 1:] - positions[:, :1]
     return positions.reshape(motion.n_frames, -1)
+
+
+# --- preprocessing ---------------------------------------------------------------------------
+
+#: A column whose range (max - min) over the frames is at most this is constant.
+CONSTANT_TOLERANCE = 1e-8
+
+
+def _frames(X: object) -> np.ndarray:
+    from .segmentation._validation import check_frames
+
+    return check_frames(X)
+
+
+def drop_constant_columns(X: object, *, tolerance: float = CONSTANT_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
+    """Remove the columns that do not move.
+
+    Parameters
+    ----------
+    X
+        ``(n_frames, n_features)`` real array.
+    tolerance
+        A column is constant when ``max - min <= tolerance`` over the frames (default
+        :data:`CONSTANT_TOLERANCE`).
+
+    Returns
+    -------
+    (X_kept, dropped)
+        The array without the constant columns (a copy), and the 0-based indices of the dropped
+        columns in ``X``.
+
+    Raises
+    ------
+    InputError
+        If ``X`` is not a finite 2-D array, ``tolerance < 0``, or every column is constant.
+    """
+    A = _frames(X)
+    if not tolerance >= 0:
+        raise InputError(f"tolerance must be >= 0; got {tolerance!r}")
+    moving = np.ptp(A, axis=0) > tolerance
+    if not moving.any():
+        raise InputError(f"every one of the {A.shape[1]} columns of X is constant (range <= {tolerance:g}); nothing to segment")
+    return A[:, moving].copy(), np.flatnonzero(~moving)
+
+
+def standardise(X: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-column z-scores over the frames given (one trial): ``(X - mean) / std``.
+
+    The statistics are each column's mean and population standard deviation (``ddof=0``) over
+    all frames of ``X``, so the result has mean 0 and variance 1 per column.
+
+    Returns
+    -------
+    (Z, mean, std)
+        The standardised array (a new array) and the statistics used.
+
+    Raises
+    ------
+    InputError
+        If a column is constant (its standard deviation is 0): drop it first with
+        :func:`drop_constant_columns`.
+    """
+    A = _frames(X)
+    mean = A.mean(axis=0)
+    std = A.std(axis=0)
+    flat = np.flatnonzero(std <= CONSTANT_TOLERANCE * max(1.0, float(np.abs(mean).max(initial=0.0))))
+    if flat.size:
+        raise InputError(f"column(s) {flat.tolist()} of X are constant (standard deviation 0); drop them before standardising")
+    return (A - mean) / std, mean, std
+
+
+def resample_factor(fps: float, target_fps: float) -> int:
+    """The integer ``fps / target_fps``, or :class:`InputError` when it is not a whole number >= 1."""
+    if not (np.isfinite(fps) and np.isfinite(target_fps) and fps > 0 and target_fps > 0):
+        raise InputError(f"fps and target_fps must be positive; got fps={fps!r}, target_fps={target_fps!r}")
+    ratio = fps / target_fps
+    factor = int(round(ratio))
+    if factor < 1 or abs(ratio - factor) > 1e-9 * ratio:
+        raise InputError(
+            f"target_fps must divide fps a whole number of times (fps / target_fps = {ratio:g}); "
+            f"for {fps:g} fps use e.g. {fps / 2:g}, {fps / 4:g} or {fps / 8:g}"
+        )
+    return factor
+
+
+def resample(X: object, *, fps: float = CMU_FPS, target_fps: float = 30.0) -> np.ndarray:
+    """Lower the frame rate by block averaging.
+
+    Output frame ``j`` (1-based) is the mean of input frames ``(j - 1) f + 1 .. j f`` with
+    ``f = fps / target_fps`` (which must be a whole number); a last, incomplete block is the mean
+    of the frames it has. ``n`` input frames give ``ceil(n / f)`` output frames. ``f = 1``
+    returns a copy.
+
+    Raises
+    ------
+    InputError
+        If ``X`` is not a finite 2-D array or ``fps / target_fps`` is not a whole number.
+    """
+    A = _frames(X)
+    factor = resample_factor(fps, target_fps)
+    if factor == 1:
+        return A.copy()
+    n = A.shape[0]
+    starts = np.arange(0, n, factor)
+    sums = np.add.reduceat(A, starts, axis=0)
+    counts = np.diff(np.append(starts, n)).astype(float)
+    return sums / counts[:, None]
+
+
+def _cut_array(cuts: object, n_frames: int, name: str) -> np.ndarray:
+    arr = np.asarray(cuts if cuts is not None else [], dtype=float).ravel()
+    if arr.size and (not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr))):
+        raise InputError(f"{name} must be whole frame numbers; got {arr.tolist()}")
+    out = arr.astype(int)
+    if out.size and (np.any(np.diff(out) <= 0) or out[0] < 1 or out[-1] >= n_frames):
+        raise InputError(f"{name} must be strictly increasing frame numbers in 1..{n_frames - 1}; got {out.tolist()}")
+    return out
+
+
+def cuts_to_source_frames(cuts: object, *, factor: int, n_source_frames: int) -> np.ndarray:
+    """Cuts found on :func:`resample`'s output, as input frame numbers (both 1-based).
+
+    A cut at output frame ``c`` ends the segment with output frames ``.. c``, i.e. input frames
+    ``.. c f``: the input cut is exactly ``c * factor``. Every cut is a valid input cut
+    (``c <= ceil(n / f) - 1`` implies ``c f <= n - 1``).
+    """
+    if int(factor) != factor or factor < 1:
+        raise InputError(f"factor must be a whole number >= 1; got {factor!r}")
+    n_out = -(-int(n_source_frames) // int(factor))
+    return _cut_array(cuts, n_out, "cuts") * int(factor)
+
+
+def cuts_to_resampled_frames(cuts: object, *, factor: int, n_source_frames: int) -> np.ndarray:
+    """Input-rate cuts as :func:`resample`'s frame numbers: input cut ``t`` lies in output frame
+    ``ceil(t / f)``; cuts falling in the last output frame, or duplicates, are dropped."""
+    if int(factor) != factor or factor < 1:
+        raise InputError(f"factor must be a whole number >= 1; got {factor!r}")
+    n_out = -(-int(n_source_frames) // int(factor))
+    out = -(-_cut_array(cuts, int(n_source_frames), "cuts") // int(factor))
+    return np.unique(out[out < n_out])
+
+
+@dataclass(frozen=True)
+class PreprocessedFrames:
+    """The result of :func:`preprocess`: the features and everything needed to undo the steps.
+
+    Attributes
+    ----------
+    X
+        ``(n_frames, n_kept)`` features after the steps.
+    dropped_columns
+        0-based indices (in the input) of the constant columns removed (empty if not asked).
+    kept_columns
+        0-based indices of the columns kept, in order.
+    mean, std
+        The per-column statistics used by :func:`standardise` (``None`` if not asked).
+    factor
+        The resampling factor (1: not resampled).
+    fps
+        Frame rate of ``X``.
+    n_source_frames
+        Number of input frames.
+    """
+
+    X: np.ndarray
+    dropped_columns: np.ndarray
+    kept_columns: np.ndarray
+    mean: np.ndarray | None
+    std: np.ndarray | None
+    factor: int
+    fps: float
+    n_source_frames: int
+
+    def cuts_to_source(self, cuts: object) -> np.ndarray:
+        """Cuts in :attr:`X`'s frames as input frame numbers (see :func:`cuts_to_source_frames`)."""
+        return cuts_to_source_frames(cuts, factor=self.factor, n_source_frames=self.n_source_frames)
+
+
+def preprocess(
+    X: object,
+    *,
+    fps: float = CMU_FPS,
+    drop_constant: bool = True,
+    standardise_columns: bool = True,
+    target_fps: float | None = None,
+) -> PreprocessedFrames:
+    """Compose the preprocessing steps: drop constant columns, standardise, resample.
+
+    Parameters
+    ----------
+    X
+        ``(n_frames, n_features)`` real array, e.g. :func:`joint_angles` of one trial.
+    fps
+        Frame rate of ``X`` (default 120, CMU's).
+    drop_constant
+        Remove the columns that never move (:func:`drop_constant_columns`). Default ``True``.
+    standardise_columns
+        Z-score each column with the mean and population standard deviation over all frames of
+        ``X`` (:func:`standardise`), after dropping. Default ``True``. With constant columns kept
+        this raises, as a constant column has no scale.
+    target_fps
+        If given, block-average to this rate (:func:`resample`; ``fps / target_fps`` whole),
+        after standardising. Default ``None``: keep ``fps``.
+
+    Returns
+    -------
+    PreprocessedFrames
+    """
+    A = _frames(X)
+    n, d = A.shape
+    if drop_constant:
+        A, dropped = drop_constant_columns(A)
+    else:
+        dropped = np.empty(0, dtype=int)
+    kept = np.setdiff1d(np.arange(d), dropped)
+    mean = std = None
+    if standardise_columns:
+        A, mean, std = standardise(A)
+    factor = 1
+    out_fps = float(fps)
+    if target_fps is not None:
+        factor = resample_factor(fps, target_fps)
+        A = resample(A, fps=fps, target_fps=target_fps)
+        out_fps = float(fps) / factor
+    return PreprocessedFrames(
+        X=A, dropped_columns=dropped, kept_columns=kept, mean=mean, std=std, factor=factor, fps=out_fps, n_source_frames=n
+    )

@@ -1,0 +1,396 @@
+"""The project's label-free segmenter: kernel change points on standardised features.
+
+Not in the thesis. Kernel change-point detection (Harchaoui & Cappé 2007; Arlot, Celisse &
+Harchaoui, JMLR 2019; ruptures' ``KernelCPD``, Truong, Oudre & Vayatis 2020) looks for the
+partition of the frames into ``K + 1`` contiguous segments that minimises the sum of segment
+costs
+
+.. math::
+
+    c(s, e) = \\sum_{i=s}^{e-1} k(x_i, x_i) - \\frac{1}{e - s} \\sum_{i=s}^{e-1} \\sum_{j=s}^{e-1} k(x_i, x_j),
+
+the within-segment scatter of the frames in the feature space of the kernel ``k``. The optimal
+partition for a given ``K`` is found exactly by dynamic programming. Choosing ``K`` needs a rule:
+here the *elbow* of the optimal cost against ``K`` (:func:`mocaplib.benchmark.elbow`) or a
+linear penalty on the relative cost.
+
+:func:`optimal_costs` runs the dynamic programme once for every ``K = 0 .. k_max`` (the cost of
+the best ``K``-cut partition for each ``K`` is a by-product of the programme for ``k_max``), in
+numpy over the ``(n + 1) x (n + 1)`` table of segment costs :func:`segment_cost_table`, so the
+cost curve needs one solve, not one per ``K``. Its cuts and costs equal ruptures'
+``KernelCPD(kernel, min_size).predict(n_bkps=K)`` (tested).
+
+:func:`segment_changepoints` is the recommended segmenter for a user who does not know the number
+of behaviours: constant columns dropped, every column standardised over the trial, 4-frame block
+averages (120 -> 30 fps), the cosine kernel, segments of at least 0.5 s, ``K`` by the elbow of the
+cost curve over ``K = 0 .. 12``. Cuts are reported as 1-based frame numbers of the input (the last
+frame of every segment but the final one; ``docs/CONVENTIONS.md``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..features import CMU_FPS, preprocess
+from ._validation import check_frames
+
+__all__ = [
+    "KERNELS",
+    "RULES",
+    "MAX_FRAMES",
+    "kernel_gram",
+    "segment_cost_table",
+    "KernelPartitions",
+    "optimal_costs",
+    "choose_n_cuts",
+    "ChangepointSegmentation",
+    "segment_changepoints",
+]
+
+#: Kernels of :func:`kernel_gram` (the three of ruptures' ``KernelCPD``).
+KERNELS = ("linear", "rbf", "cosine")
+
+#: Rules of :func:`choose_n_cuts`.
+RULES = ("elbow", "penalty")
+
+#: Largest number of frames (after resampling) :func:`segment_cost_table` accepts: the table is
+#: ``(n + 1)^2`` doubles (about 200 MB at this size) and the search is quadratic in ``n``.
+MAX_FRAMES = 5000
+
+
+def _whole(value: Any, name: str, minimum: int) -> int:
+    """``value`` as an int >= ``minimum`` (Python or numpy integer; not a bool), else InputError."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise InputError(f"{name} must be a whole number >= {minimum}; got {value!r}")
+    return int(value)
+
+
+def _positive(value: Any, name: str) -> float:
+    """``value`` as a finite float > 0, else InputError."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
+        np.isfinite(value) and value > 0
+    ):
+        raise InputError(f"{name} must be a finite number > 0; got {value!r}")
+    return float(value)
+
+
+def kernel_gram(X: Any, kernel: str = "cosine", *, gamma: float | None = None) -> np.ndarray:
+    """The ``n x n`` Gram matrix ``k(x_i, x_j)`` of the frames, as ruptures' kernel costs build it.
+
+    Parameters
+    ----------
+    X
+        ``(n_frames, n_features)`` real array.
+    kernel
+        ``"linear"`` (``x^T y``), ``"cosine"`` (``x^T y / (|x| |y|)``; a zero frame has similarity
+        0 to everything but itself) or ``"rbf"`` (``exp(-gamma |x - y|^2)``, with ruptures'
+        clipping of ``gamma |x_i - x_j|^2`` to ``[0.01, 100]`` for ``i != j``).
+    gamma
+        rbf only: the bandwidth; default ``None``, the median heuristic ``1 / median |x_i - x_j|^2``
+        over all pairs ``i < j`` (ruptures' ``CostRbf`` default; 1 if the median is 0).
+    """
+    A = check_frames(X)
+    if kernel == "linear":
+        return A @ A.T
+    if kernel == "cosine":
+        norms = np.linalg.norm(A, axis=1)
+        safe = np.where(norms > 0, norms, 1.0)
+        U = A / safe[:, None]
+        G = U @ U.T
+        np.fill_diagonal(G, 1.0)
+        return np.clip(G, -1.0, 1.0)
+    if kernel == "rbf":
+        sq = np.sum(A * A, axis=1)
+        D = np.maximum(sq[:, None] + sq[None, :] - 2.0 * (A @ A.T), 0.0)
+        if gamma is None:
+            upper = D[np.triu_indices(A.shape[0], k=1)]
+            median = float(np.median(upper)) if upper.size else 0.0
+            gamma = 1.0 / median if median != 0 else 1.0
+        else:
+            gamma = _positive(gamma, "gamma")
+        D *= gamma
+        np.clip(D, 1e-2, 1e2, out=D)
+        G = np.exp(-D)
+        np.fill_diagonal(G, 1.0)  # ruptures clips the pairwise distances, not the zero self-distances
+        return G
+    raise InputError(f"kernel {kernel!r}; expected one of {KERNELS}")
+
+
+def segment_cost_table(gram: np.ndarray, *, min_size: int = 2) -> np.ndarray:
+    """Cost ``c(s, e)`` of every segment ``[s, e)`` (0-based, end exclusive) from a Gram matrix.
+
+    Returns an ``(n + 1) x (n + 1)`` array with ``c(s, e)`` (see the module docstring) where
+    ``e - s >= min_size`` and ``+inf`` elsewhere. Computed in O(n^2) from the 2-D cumulative sums
+    of the Gram matrix: the sum of ``k`` over the block ``[s, e) x [s, e)`` is
+    ``S[e, e] - 2 S[s, e] + S[s, s]`` with ``S[a, b] = sum_{i < a, j < b} k(x_i, x_j)``.
+    """
+    G = np.asarray(gram, dtype=float)
+    if G.ndim != 2 or G.shape[0] != G.shape[1]:
+        raise InputError(f"gram must be a square matrix; got shape {G.shape}")
+    n = G.shape[0]
+    if n > MAX_FRAMES:
+        raise InputError(f"{n} frames: the cost table is limited to {MAX_FRAMES} frames; resample to a lower frame rate")
+    _whole(min_size, "min_size", 1)
+    S = np.zeros((n + 1, n + 1))
+    np.cumsum(G, axis=0, out=S[1:, 1:])
+    np.cumsum(S[1:, 1:], axis=1, out=S[1:, 1:])
+    diag = np.concatenate(([0.0], np.cumsum(np.diag(G))))
+    block_diag = np.diag(S).copy()  # S[a, a]
+    m = int(min_size)
+    cost = S  # filled in place, row s = segments starting at s
+    lengths = np.arange(n + 1, dtype=float)
+    for start in range(n + 1):
+        row = cost[start]
+        end = start + m
+        if end <= n:
+            block = block_diag[end:] - 2.0 * row[end:] + block_diag[start]
+            row[end:] = (diag[end:] - diag[start]) - block / lengths[m : n + 1 - start]
+        row[: min(end, n + 1)] = np.inf
+    return cost
+
+
+@dataclass(frozen=True)
+class KernelPartitions:
+    """The optimal partition for every number of cuts ``K = 0 .. k_max``.
+
+    Attributes
+    ----------
+    costs
+        ``(k_max + 1,)``: the smallest total segment cost with ``K`` cuts (``inf`` where ``K`` cuts
+        of at least ``min_size`` frames do not fit).
+    breakpoints
+        ``breakpoints[K]``: ruptures-style ends of the ``K`` first segments (0-based exclusive ends
+        = 1-based last frames), length ``K``.
+    """
+
+    costs: np.ndarray
+    breakpoints: tuple[np.ndarray, ...]
+
+
+def optimal_costs(cost_table: np.ndarray, *, k_max: int) -> KernelPartitions:
+    """Exact dynamic programme over a segment cost table, for every ``K = 0 .. k_max`` at once.
+
+    ``F_0(e) = c(0, e)`` and ``F_K(e) = min_{s} F_{K-1}(s) + c(s, e)``; ``F_K(n)`` is the optimal
+    cost with ``K`` cuts and the argmins give the cuts. Each step is one vectorised minimum over
+    the table (O(n^2)), so the whole curve costs O(k_max n^2) and no ``K`` is solved twice.
+    Ties are broken towards the earliest cut. Entries with ``s >= e`` are never read (a segment
+    needs ``s < e``).
+    """
+    C = np.asarray(cost_table, dtype=float)
+    if C.ndim != 2 or C.shape[0] != C.shape[1] or C.shape[0] < 2:
+        raise InputError(f"cost_table must be a square (n + 1) x (n + 1) table; got shape {C.shape}")
+    k_max = _whole(k_max, "k_max", 0)
+    n = C.shape[0] - 1
+    CT = np.ascontiguousarray(C.T)  # CT[e, s]: the candidate starts of a segment ending at e, contiguous
+    # a segment [s, e) needs s < e: each block of ends reads only the starts before its last end
+    # (half the table), in blocks small enough to stay in cache
+    F = C[0].copy()  # F_0(e)
+    costs = [F[n]]
+    back = []
+    block = 128
+    for _ in range(int(k_max)):
+        F_next = np.full(n + 1, np.inf)
+        arg = np.zeros(n + 1, dtype=int)
+        for e0 in range(0, n + 1, block):
+            e1 = min(e0 + block, n + 1)
+            width = e1 - 1
+            if width <= 0:
+                continue
+            total = CT[e0:e1, :width] + F[None, :width]
+            best = np.argmin(total, axis=1)
+            arg[e0:e1] = best
+            F_next[e0:e1] = total[np.arange(e1 - e0), best]
+        F = F_next
+        back.append(arg)
+        costs.append(F[n])
+    breakpoints = [np.empty(0, dtype=int)]
+    for K in range(1, int(k_max) + 1):
+        if not np.isfinite(costs[K]):
+            breakpoints.append(np.empty(0, dtype=int))
+            continue
+        ends, e = [], n
+        for k in range(K, 0, -1):
+            e = int(back[k - 1][e])
+            ends.append(e)
+        breakpoints.append(np.array(ends[::-1], dtype=int))
+    return KernelPartitions(costs=np.array(costs, dtype=float), breakpoints=tuple(breakpoints))
+
+
+def choose_n_cuts(costs: np.ndarray, *, rule: str = "elbow", penalty: float = 0.05) -> int:
+    """A label-free number of cuts from the optimal cost curve ``costs[K]``, ``K = 0 .. k_max``.
+
+    Parameters
+    ----------
+    costs
+        Optimal costs (non-increasing in ``K``; infinite entries, ``K`` that do not fit, are ignored).
+    rule
+        ``"elbow"`` (default): the kneedle rule of :func:`mocaplib.benchmark.elbow` over the whole
+        curve (both axes scaled to [0, 1], the ``K`` farthest below the chord).
+        ``"penalty"``: ``argmin_K costs[K] / costs[0] + penalty * K``, i.e. a cut must lower the
+        cost by at least ``penalty`` times the cost of the unsegmented sequence.
+    penalty
+        The ``"penalty"`` rule's price of one cut, relative to ``costs[0]`` (default 0.05).
+    """
+    from ..benchmark import elbow
+
+    c = np.asarray(costs, dtype=float)
+    finite = np.flatnonzero(np.isfinite(c))
+    if c.ndim != 1 or finite.size == 0 or finite[0] != 0 or np.any(np.diff(c[np.isfinite(c)]) > 1e-9 * max(1.0, abs(c[0]))):
+        raise InputError(f"costs must be a non-increasing 1-D cost curve starting with K = 0; got {c.tolist()}")
+    c = c[: finite[-1] + 1]
+    if rule == "elbow":
+        return int(elbow(c))
+    if rule == "penalty":
+        if isinstance(penalty, bool) or not isinstance(penalty, (int, float, np.integer, np.floating)) or not (np.isfinite(penalty) and penalty >= 0):
+            raise InputError(f"penalty must be a finite number >= 0; got {penalty!r}")
+        scale = c[0] if c[0] > 0 else 1.0
+        return int(np.argmin(c / scale + penalty * np.arange(c.size)))
+    raise InputError(f"rule {rule!r}; expected one of {RULES}")
+
+
+@dataclass(frozen=True)
+class ChangepointSegmentation:
+    """Result of :func:`segment_changepoints`.
+
+    Attributes
+    ----------
+    cuts
+        1-based frame numbers of the input (at ``fps``): the last frame of every segment but the
+        final one.
+    n_cuts
+        The chosen number of cuts ``K`` (``len(cuts)``).
+    costs
+        The optimal cost for ``K = 0 .. max_cuts`` cuts (the curve the rule reads).
+    cuts_by_k
+        The optimal cuts for every ``K`` (input frame numbers); ``cuts_by_k[n_cuts]`` is ``cuts``.
+    dropped_columns
+        0-based indices of the input columns dropped as constant.
+    fps
+        Frame rate of the input.
+    factor
+        Frames of the input per frame searched (``fps / target_fps``).
+    params
+        Every parameter used (a plain dict, for ``segments.json`` and tables).
+    """
+
+    cuts: np.ndarray
+    n_cuts: int
+    costs: np.ndarray
+    cuts_by_k: tuple[np.ndarray, ...]
+    dropped_columns: np.ndarray
+    fps: float
+    factor: int
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+def segment_changepoints(
+    X: Any,
+    *,
+    fps: float = CMU_FPS,
+    target_fps: float = 30.0,
+    kernel: str = "cosine",
+    min_segment_s: float = 0.5,
+    max_cuts: int = 12,
+    rule: str = "elbow",
+    penalty: float = 0.05,
+    n_cuts: int | None = None,
+) -> ChangepointSegmentation:
+    """Segment a motion into behaviours without being told how many there are.
+
+    Parameters
+    ----------
+    X
+        ``(n_frames, n_features)`` features, e.g. :func:`mocaplib.joint_angles` of a trial.
+    fps
+        Frame rate of ``X`` (default 120, CMU's).
+    target_fps
+        Rate the search runs at, by block averaging (:func:`mocaplib.features.resample`;
+        ``fps / target_fps`` must be whole). Default 30: human behaviours last seconds, and the
+        quadratic search is 16 times cheaper than at 120 fps. Cuts are mapped back exactly (a cut
+        after block ``c`` is input frame ``c * fps / target_fps``), so they fall on multiples of
+        the factor.
+    kernel
+        ``"cosine"`` (default), ``"rbf"`` or ``"linear"`` (:func:`kernel_gram`). On standardised
+        features the cosine kernel compares the *direction* of a frame's deviation from the trial's
+        mean pose, so a behaviour is a region of similar poses whatever their amplitude.
+    min_segment_s
+        Shortest segment, seconds (default 0.5).
+    max_cuts
+        Largest ``K`` considered (default 12; the labelled subject-86 trials have 4 to 7 cuts).
+    rule, penalty
+        How ``K`` is chosen from the cost curve (:func:`choose_n_cuts`): default the elbow.
+    n_cuts
+        If given, use this ``K`` instead of a rule (a user who knows the number of cuts).
+
+    Returns
+    -------
+    ChangepointSegmentation
+
+    Raises
+    ------
+    InputError
+        On a malformed ``X``, a rate ratio that is not whole, an unknown kernel or rule, or a
+        sequence too short for one segment / too long for the cost table (:data:`MAX_FRAMES`
+        frames after resampling).
+
+    Notes
+    -----
+    Preprocessing (:func:`mocaplib.features.preprocess`): constant columns dropped, each column
+    standardised with its mean and population standard deviation over the whole input, then
+    block-averaged to ``target_fps``.
+    """
+    A = check_frames(X, min_frames=2)
+    if kernel not in KERNELS:
+        raise InputError(f"kernel {kernel!r}; expected one of {KERNELS}")
+    if rule not in RULES:
+        raise InputError(f"rule {rule!r}; expected one of {RULES}")
+    max_cuts = _whole(max_cuts, "max_cuts", 0)
+    min_segment_s = _positive(min_segment_s, "min_segment_s")
+    fps = _positive(fps, "fps")
+    target_fps = _positive(target_fps, "target_fps")
+    pre = preprocess(A, fps=fps, target_fps=target_fps)
+    n = pre.X.shape[0]
+    min_size = max(1, int(round(min_segment_s * pre.fps)))
+    if n < min_size:
+        raise InputError(f"{A.shape[0]} frames is shorter than one segment of {min_segment_s:g} s")
+    if n > MAX_FRAMES:
+        raise InputError(
+            f"{n} frames at {pre.fps:g} fps: the kernel search is limited to {MAX_FRAMES} frames; "
+            "use a lower target_fps or segment shorter pieces"
+        )
+    k_fit = n // min_size - 1  # the most cuts that leave every segment min_size frames
+    k_max = int(min(max_cuts, k_fit))
+    if n_cuts is not None:
+        if isinstance(n_cuts, (bool, np.bool_)) or not isinstance(n_cuts, (int, np.integer)) or not 0 <= n_cuts <= k_fit:
+            raise InputError(f"n_cuts must be a whole number in 0..{k_fit} for this sequence; got {n_cuts!r}")
+        k_max = max(k_max, int(n_cuts))
+    table = segment_cost_table(kernel_gram(pre.X, kernel), min_size=min_size)
+    partitions = optimal_costs(table, k_max=k_max)
+    del table
+    K = int(n_cuts) if n_cuts is not None else choose_n_cuts(partitions.costs, rule=rule, penalty=penalty)
+    cuts_by_k = tuple(pre.cuts_to_source(b) for b in partitions.breakpoints)
+    params: dict[str, Any] = {
+        "fps": float(fps),
+        "target_fps": float(pre.fps),
+        "kernel": kernel,
+        "min_segment_s": float(min_segment_s),
+        "max_cuts": int(max_cuts),
+        "rule": "given" if n_cuts is not None else rule,
+        "preprocessing": "constant columns dropped, standardised per trial (mean, population std), block-averaged",
+    }
+    if rule == "penalty" and n_cuts is None:
+        params["penalty"] = float(penalty)
+    return ChangepointSegmentation(
+        cuts=cuts_by_k[K],
+        n_cuts=K,
+        costs=partitions.costs,
+        cuts_by_k=cuts_by_k,
+        dropped_columns=pre.dropped_columns,
+        fps=float(fps),
+        factor=pre.factor,
+        params=params,
+    )
