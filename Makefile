@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 PYTEST_NBVAL := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
-.PHONY: setup data notebooks reproduce test unit nbval benchmark claspy clean
+.PHONY: setup data notebooks reproduce test unit nbval benchmark book claspy clean
 
 setup: $(STAMP)
 
@@ -40,6 +40,12 @@ nbval: setup
 benchmark: setup
 	@for script in benchmarks/bench_*.py; do [ $$script = benchmarks/bench_claspy.py ] && continue; echo "== $$script"; $(PY) $$script || exit 1; done
 
+# The reading edition: a static HTML site of the committed notebooks (not executed) and the API
+# reference, with its own MathJax copy (reads offline). Open _build/book/docs/book/index.html.
+book: setup
+	$(PY) -m sphinx -q -b html -c docs/book . _build/book
+	@echo "built: _build/book/docs/book/index.html"
+
 # claspy in its own environment (its pins conflict with ours); about 3 minutes per trial.
 CLASPY := .venv-claspy
 claspy:
@@ -49,4 +55,4 @@ claspy:
 	$(CLASPY)/bin/python benchmarks/bench_claspy.py
 
 clean:
-	rm -rf $(VENV) $(CLASPY) .pytest_cache
+	rm -rf $(VENV) $(CLASPY) .pytest_cache _build
