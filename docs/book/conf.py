@@ -47,6 +47,8 @@ mathjax2_config = {
         "displayMath": [["\\[", "\\]"]],
         "processRefs": False,
         "processEnvironments": False,
+        # myst-nb marks the page tex2jax_ignore and the maths itself class "math"
+        "processClass": "math|output_area|tex2jax_process|mathjax_process",
     }
 }
 
