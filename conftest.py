@@ -13,4 +13,5 @@ import tempfile
 os.environ["MOCAPLIB_OFFLINE"] = "1"
 os.environ.setdefault("MOCAPLIB_FIGURES", tempfile.mkdtemp(prefix="mocaplib-figures-"))
 os.environ.setdefault("MOCAPLIB_RESULT_CACHE", tempfile.mkdtemp(prefix="mocaplib-results-"))
+os.environ["MOCAPLIB_PROGRESS"] = "0"  # no progress bars in recorded notebook outputs
 os.environ.setdefault("MPLBACKEND", "Agg")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -46,8 +47,13 @@ def strip_volatile_metadata(path: Path) -> None:
 
 
 def execute(path: Path) -> float:
-    """Execute one notebook in place; returns the wall time in seconds."""
+    """Execute one notebook in place; returns the wall time in seconds.
+
+    The kernel inherits ``MOCAPLIB_PROGRESS=0``: no progress bar is recorded in the outputs.
+    """
     import papermill
+
+    os.environ["MOCAPLIB_PROGRESS"] = "0"
 
     start = time.perf_counter()
     papermill.execute_notebook(
