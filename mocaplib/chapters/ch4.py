@@ -2,12 +2,17 @@
 
 Outputs (``figures/``):
 
+* ``fig4_1_gmm_structure.png`` -- Figure 4.1: the structure of a Gaussian mixture (a drawn
+  diagram: a frame x feeds M Gaussian components, their densities are weighted by pi_i and
+  summed into p(x | lambda)).
 * ``fig4_2_pca_behaviours.png`` -- Figure 4.2: frames of two behaviours projected on their first
   two principal components, one colour per labelled behaviour: (a) the nearest labelled pair to
   the thesis's "forward jump and turn around" (86_01 jump and 86_09 look_around, see
   :data:`FIGURE_4_2A`), (b) walk and jump from 86_01 (frames 1-1150).
 * ``fig4_3_gmm_clusters.png`` -- Figure 4.3: the frames of 86_01 coloured by GMM component
-  (K = 4, seed 0), over time under the labelled segments and in the 2-D PCA plane.
+  (K = 4, seed 0), each component in the colour of the behaviour it is matched to (Hungarian
+  matching of components to behaviours), over time under the labelled segments and in the 2-D
+  PCA plane with each component's Gaussian drawn as an ellipse.
 * ``table4_1_motion_m.csv`` -- Table 4.1 side by side: the thesis's printed start/end/GMM
   columns, the human label cut, our nearest cut and the differences.
 * ``table4_2_gmm_scores.csv`` -- scores on the five mirrored trials for K = the number of
@@ -17,19 +22,33 @@ Outputs (``figures/``):
 * ``fig4_5_gmm_bic.png`` -- the BIC curves (seed 0).
 * ``table4_4_gmm_changes_in_segments.csv`` -- label changes inside each labelled segment (K
   true, seed 0): where the spurious cuts are.
+* ``table4_5_gmm_rescaling.csv`` -- what rescaling the columns does to the fit: the
+  log-likelihood moves by a constant, the refitted labels need not stay the same.
 
 Features: the 56 non-root joint angles in degrees (:func:`mocaplib.joint_angles`), the thesis's
 input, unscaled; the six constant columns of the CMU data are dropped (``constant_columns=
-"drop"``), which does not change a diagonal-covariance fit's labels. Diagonal covariance, K-means
-initialisation, ``reg_covar = 1e-6`` deg^2, ``n_init = 1``, seed 0 unless stated.
+"drop"``): a constant column gets the same mean and the variance ``reg_covar`` in every
+component, so it adds the same term to every component's log-density and changes no label.
+Diagonal covariance, K-means initialisation, ``reg_covar = 1e-6`` deg^2, ``n_init = 1``, seed 0
+unless stated.
+
+The method in a few lines: :func:`log_gaussian_diag`, :func:`readable_gmm_segmentation` and
+:func:`bic_diagonal` restate what :func:`~mocaplib.segmentation.gmm.segment_gmm` computes
+(through scikit-learn) in plain numpy, for reading; the tests check that they give the same
+labels, cuts and BIC on the real data.
 """
 
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from matplotlib.patches import Ellipse, FancyArrowPatch, FancyBboxPatch
+from scipy.optimize import linear_sum_assignment
+from scipy.special import logsumexp
+from sklearn.cluster import KMeans
 from sklearn.decomposition import PCA
 from threadpoolctl import threadpool_limits
 
@@ -53,12 +72,31 @@ __all__ = [
     "THESIS_TABLE_4_1",
     "FIGURE_4_2A",
     "FIGURE_4_2B",
+    "LITE_TRIALS",
+    "LITE_SEEDS",
     "features",
+    "log_gaussian_diag",
+    "thesis_log_density",
+    "ReadableGMM",
+    "readable_gmm_segmentation",
+    "bic_diagonal",
+    "run_readable_gmm",
+    "posteriors",
+    "NormaliserCheck",
+    "normaliser_check",
+    "component_behaviours",
+    "component_runs",
+    "RescalingCheck",
+    "RESCALINGS",
+    "rescaling_checks",
+    "table_4_5_rescaling",
+    "figure_4_1_gmm_structure",
     "run_gmm",
     "cut_scores",
     "score_row",
     "figure_4_2_parts",
     "figure_4_2_pca_behaviours",
+    "component_colours",
     "figure_4_3_gmm_clusters",
     "table_4_1_motion_m",
     "table_4_2_scores",
@@ -79,6 +117,9 @@ MARGINS = (0.5, 1.0)
 MERGE_SECONDS = 0.5
 #: Rows of the score table: (how K is chosen, EM restarts n_init).
 SCORE_SETTINGS = (("true", 1), ("true", 10), ("bic", 1), ("listing", 1))
+#: The notebook's ``lite`` run (a live lab): one trial, three seeds.
+LITE_TRIALS = ("86_01",)
+LITE_SEEDS = (0, 1, 2)
 
 #: Thesis Table 4.1 as printed (motion M = CMU 86_01): segment, start, end, GMM, behaviour.
 #: The GMM column is the thesis's output; its listing records the first frame of the new
@@ -94,8 +135,10 @@ THESIS_TABLE_4_1 = (
 )
 
 #: Figure 4.2(a): (trial, label, which occurrence). No mirrored trial has a label "turn" or
-#: "forward jump" (``turn`` exists only in 86_03, not mirrored); the nearest pair is the jump of
-#: 86_01 (frames 551-1150) and the look_around of 86_09 (frames 1021-2160), same subject/skeleton.
+#: "forward jump": the trial holding that behaviour is CMU 86_03, which is not in the offline
+#: mirror and not in the data manifest; the stand-in is the nearest labelled pair we have, the
+#: jump of 86_01 (frames 551-1150) and the look_around of 86_09 (frames 1021-2160), same subject
+#: and skeleton.
 FIGURE_4_2A = (("86_01", "jump", 0), ("86_09", "look_around", 0))
 #: Figure 4.2(b): walk and jump from 86_01, the first two segments (frames 1-550, 551-1150).
 FIGURE_4_2B = (("86_01", "walk", 0), ("86_01", "jump", 0))
@@ -110,6 +153,115 @@ def features(trial: str) -> np.ndarray:
     X = joint_angles(load_trial(trial))
     X.setflags(write=False)
     return X
+
+
+# --- The method in a few lines (shown in the notebook; the tests compare it with segment_gmm) ---
+
+
+def log_gaussian_diag(X: np.ndarray, means: np.ndarray, variances: np.ndarray) -> np.ndarray:
+    """``log N(x_t | mu_k, diag(var_k))`` for every frame t and component k, ``(n_frames, K)``.
+
+    ``N(x | mu, Sigma) = (2 pi)^(-D/2) |Sigma|^(-1/2) exp(-(x - mu)^T Sigma^-1 (x - mu) / 2)``;
+    for a diagonal Sigma, ``|Sigma|`` is the product of the variances.
+    """
+    D = X.shape[1]
+    squared = (((X[:, None, :] - means[None, :, :]) ** 2) / variances[None, :, :]).sum(axis=2)
+    return -0.5 * (D * np.log(2 * np.pi) + np.log(variances).sum(axis=1)[None, :] + squared)
+
+
+def thesis_log_density(X: np.ndarray, means: np.ndarray, variances: np.ndarray) -> np.ndarray:
+    """The first line of the thesis's equation for N_i, taken literally: ``|Sigma| exp(...)``.
+
+    Not a probability density (it lacks ``(2 pi)^(-D/2)`` and has ``|Sigma|`` where
+    ``|Sigma|^(-1/2)`` belongs); kept to show what that misprint would change.
+    """
+    squared = (((X[:, None, :] - means[None, :, :]) ** 2) / variances[None, :, :]).sum(axis=2)
+    return np.log(variances).sum(axis=1)[None, :] - 0.5 * squared
+
+
+@dataclass(frozen=True, eq=False)
+class ReadableGMM:
+    """Result of :func:`readable_gmm_segmentation`.
+
+    Attributes
+    ----------
+    labels
+        Most probable component of every frame, renumbered by first appearance (as
+        :attr:`~mocaplib.segmentation.gmm.GMMSegmentation.labels`).
+    cuts
+        1-based cuts: every frame c whose component differs from frame c + 1's.
+    weights, means, variances
+        The fitted mixture (same order as ``labels``).
+    log_likelihood
+        Mean per-frame log-likelihood at every EM iteration (before its M step).
+    """
+
+    labels: np.ndarray
+    cuts: np.ndarray
+    weights: np.ndarray
+    means: np.ndarray
+    variances: np.ndarray
+    log_likelihood: np.ndarray
+
+
+def readable_gmm_segmentation(
+    X: np.ndarray, n_components: int, *, random_state: int = 0, reg_covar: float = 1e-6,
+    max_iter: int = 100, tol: float = 1e-3,
+) -> ReadableGMM:  # fmt: skip
+    """GMM segmentation in plain numpy: k-means start, EM with diagonal covariances, cuts.
+
+    The same steps as :func:`~mocaplib.segmentation.gmm.segment_gmm` with ``covariance_type=
+    "diag"`` and ``n_init=1`` (scikit-learn's ``GaussianMixture``), written out for reading.
+    """
+
+    def m_step(resp):  # weights, means and diagonal variances from the responsibilities
+        nk = resp.sum(axis=0) + 10 * np.finfo(float).eps
+        means = resp.T @ X / nk[:, None]
+        variances = resp.T @ (X * X) / nk[:, None] - means**2 + reg_covar
+        return nk / nk.sum(), means, variances
+
+    def e_step(weights, means, variances):  # responsibilities and mean log-likelihood
+        log_joint = np.log(weights)[None, :] + log_gaussian_diag(X, means, variances)
+        log_px = logsumexp(log_joint, axis=1)
+        return np.exp(log_joint - log_px[:, None]), log_px.mean()
+
+    start = KMeans(n_clusters=n_components, n_init=1, random_state=random_state).fit(X).labels_
+    weights, means, variances = m_step(np.eye(n_components)[start])  # hard k-means responsibilities
+    history = [-np.inf]
+    for _ in range(max_iter):
+        resp, log_likelihood = e_step(weights, means, variances)
+        weights, means, variances = m_step(resp)
+        history.append(log_likelihood)
+        if abs(history[-1] - history[-2]) < tol:
+            break
+    resp, _ = e_step(weights, means, variances)
+    raw = resp.argmax(axis=1)
+    order = np.array(list(dict.fromkeys(raw.tolist())) + [k for k in range(n_components) if k not in raw])
+    labels = np.argsort(order)[raw]  # renumber: the component of frame 1 is 0, and so on
+    cuts = np.flatnonzero(labels[1:] != labels[:-1]) + 1
+    return ReadableGMM(labels, cuts, weights[order], means[order], variances[order], np.array(history[1:]))
+
+
+def bic_diagonal(X: np.ndarray, weights: np.ndarray, means: np.ndarray, variances: np.ndarray) -> float:
+    """Bayesian information criterion of a diagonal mixture: ``-2 log L + p log n``.
+
+    ``p = K D`` means ``+ K D`` variances ``+ (K - 1)`` free weights.
+    """
+    n, D = X.shape
+    K = weights.size
+    log_l = logsumexp(np.log(weights)[None, :] + log_gaussian_diag(X, means, variances), axis=1).sum()
+    return float(-2 * log_l + (2 * K * D + K - 1) * np.log(n))
+
+
+@disk_cached
+def run_readable_gmm(trial: str, k: int | str = "true", seed: int = SEED) -> ReadableGMM:
+    """:func:`readable_gmm_segmentation` on a trial's non-constant joint angles (stored)."""
+    if k == "true":
+        k = len(load_labels(trial).behaviours)
+    X = features(trial)
+    X = X[:, np.ptp(X, axis=0) > 1e-8 * np.maximum(1.0, np.abs(X).max(axis=0))]  # segment_gmm's rule
+    with threadpool_limits(limits=1):
+        return readable_gmm_segmentation(X, k, random_state=seed)
 
 
 @disk_cached
@@ -129,6 +281,208 @@ def run_gmm(trial: str, k: int | str = "true", seed: int = SEED, n_init: int = 1
         return segment_gmm(features(trial), n_components, random_state=seed, n_init=n_init, constant_columns="drop")
 
 
+def posteriors(trial: str, seed: int = SEED) -> np.ndarray:
+    """``gamma[t, i]``: posterior probability that frame t belongs to component i (K true fit),
+    ``pi_i N_i(x_t) / sum_k pi_k N_k(x_t)``, ``(n_frames, K)``."""
+    result = run_gmm(trial, "true", seed)
+    X = features(trial)[:, result.columns]
+    log_joint = np.log(result.weights)[None, :] + log_gaussian_diag(X, result.means, result.variances)
+    return np.exp(log_joint - logsumexp(log_joint, axis=1)[:, None])
+
+
+@dataclass(frozen=True)
+class NormaliserCheck:
+    """Evidence on the thesis's normaliser (:func:`normaliser_check`).
+
+    Attributes
+    ----------
+    sigmas
+        Standard deviations of the 2-D diagonal Gaussian integrated numerically.
+    integral_correct, integral_thesis
+        Its integral over the plane with the normaliser ``(2 pi)^(-D/2) |Sigma|^(-1/2)`` and
+        with the thesis's ``|Sigma|``.
+    integral_thesis_expected
+        ``(2 pi)^(D/2) |Sigma|^(3/2)``: what the thesis's version integrates to.
+    trial, n_frames, n_frames_relabelled
+        Frames of the trial (K true, seed 0 fit) whose most probable component changes when the
+        fitted mixture is evaluated with the thesis's formula instead of the density.
+    log_factor
+        Per component: ``log`` of the thesis's formula minus ``log N``, the same for every
+        frame: ``(D/2) log(2 pi) + (3/2) log|Sigma_k|``.
+    """
+
+    sigmas: tuple[float, ...]
+    integral_correct: float
+    integral_thesis: float
+    integral_thesis_expected: float
+    trial: str
+    n_frames: int
+    n_frames_relabelled: int
+    log_factor: tuple[float, ...]
+
+
+def normaliser_check(sigmas: tuple[float, float] = (2.0, 3.0), trial: str = "86_01", seed: int = SEED) -> NormaliserCheck:
+    """Integrate both normalisers numerically in 2-D, and relabel a real fit with the thesis's."""
+    sig = np.asarray(sigmas, dtype=float)
+    grid = [np.linspace(-10 * s, 10 * s, 801) for s in sig]
+    xx, yy = np.meshgrid(*grid, indexing="ij")
+    points = np.column_stack([xx.ravel(), yy.ravel()])
+    cell = (grid[0][1] - grid[0][0]) * (grid[1][1] - grid[1][0])
+    zero, var = np.zeros((1, 2)), (sig**2)[None, :]
+    correct = float(np.exp(log_gaussian_diag(points, zero, var)).sum() * cell)
+    thesis = float(np.exp(thesis_log_density(points, zero, var)).sum() * cell)
+    expected = float((2 * np.pi) ** (sig.size / 2) * np.prod(sig**2) ** 1.5)
+    result = run_gmm(trial, "true", seed)
+    X = features(trial)[:, result.columns]
+    log_w = np.log(result.weights)[None, :]
+    ours = (log_w + log_gaussian_diag(X, result.means, result.variances)).argmax(axis=1)
+    theirs = (log_w + thesis_log_density(X, result.means, result.variances)).argmax(axis=1)
+    factor = (thesis_log_density(X[:1], result.means, result.variances) - log_gaussian_diag(X[:1], result.means, result.variances))[0]
+    return NormaliserCheck(
+        sigmas=tuple(float(s) for s in sig), integral_correct=correct, integral_thesis=thesis,
+        integral_thesis_expected=expected, trial=trial, n_frames=int(X.shape[0]),
+        n_frames_relabelled=int((ours != theirs).sum()), log_factor=tuple(float(f) for f in factor),
+    )  # fmt: skip
+
+
+def component_behaviours(trial: str, labels: np.ndarray) -> dict[int, str | None]:
+    """The behaviour each component is matched to (``None``: no partner), one-to-one.
+
+    The matching maximises the number of frames where component and behaviour agree (Hungarian
+    algorithm on the behaviour-by-component frame counts): the matching behind
+    :func:`mocaplib.evaluation.frame_accuracy`.
+    """
+    truth = load_labels(trial)
+    behaviours = list(truth.behaviours)
+    classes = truth.frame_classes()
+    components = np.unique(labels)
+    counts = np.zeros((len(behaviours), components.size), dtype=np.int64)
+    np.add.at(counts, (classes, np.searchsorted(components, labels)), 1)
+    rows, cols = linear_sum_assignment(counts, maximize=True)
+    matched: dict[int, str | None] = {int(k): None for k in components}
+    for r, c in zip(rows, cols):
+        matched[int(components[c])] = behaviours[r]
+    return matched
+
+
+def component_runs(trial: str, first: int, last: int, seed: int = SEED) -> pd.DataFrame:
+    """The runs of one component between frames ``first`` and ``last`` (1-based, inclusive) of the
+    K-true fit: first and last frame, length in frames and seconds, component."""
+    labels = run_gmm(trial, "true", seed).labels[first - 1 : last]
+    starts = np.concatenate([[0], label_changes(labels)])
+    ends = np.concatenate([starts[1:], [labels.size]])
+    return pd.DataFrame(
+        {
+            "first": starts + first,
+            "last": ends + first - 1,
+            "frames": ends - starts,
+            "seconds": np.round((ends - starts) / CMU_FPS, 2),
+            "component": labels[starts],
+        }
+    )
+
+
+@dataclass(frozen=True)
+class RescalingCheck:
+    """One row of :func:`rescaling_checks`: the 86_01 fit (K = 4, seed 0) on rescaled columns.
+
+    Attributes
+    ----------
+    rescaling
+        What was done to the columns (and to ``reg_covar``).
+    log_likelihood_shift, expected_shift
+        Mean per-frame log-likelihood of the fitted mixture, carried over to the rescaled data
+        (means times s, variances times s^2), minus the original's; and ``-sum_j log s_j``.
+    same_labels_carried_over
+        Whether that carried-over mixture gives every frame the same component.
+    refit_changes, refit_f1_1s, refit_frames_differing
+        A new fit on the rescaled data (same seed): its number of label changes, F1 at 1 s,
+        and the number of frames whose component differs from the original fit's (after
+        matching the two fits' components one-to-one).
+    """
+
+    rescaling: str
+    log_likelihood_shift: float
+    expected_shift: float
+    same_labels_carried_over: bool
+    refit_changes: int
+    refit_f1_1s: float
+    refit_frames_differing: int
+
+
+#: Rescalings of :func:`rescaling_checks`: (description, column scale (None: all), factor,
+#: reg_covar scaled with the columns).
+RESCALINGS = (
+    ("degrees to radians (all columns x pi/180)", None, np.pi / 180, False),
+    ("degrees to radians, reg_covar x (pi/180)^2", None, np.pi / 180, True),
+    ("one column x 10 (lfemur.rx)", "lfemur.rx", 10.0, False),
+)
+
+
+@disk_cached
+def rescaling_checks(trial: str = "86_01", seed: int = SEED) -> tuple[RescalingCheck, ...]:
+    """What rescaling columns does to a diagonal GMM (K true): see :class:`RescalingCheck`.
+
+    With diagonal covariances, multiplying column j by s_j multiplies every component's density
+    by ``1 / prod |s_j|``: the log-likelihood of a mixture moves by a constant and the labels
+    of a carried-over mixture stay. A refit need not give the same labels: ``reg_covar`` is
+    added in the columns' own units (not scale-free), and k-means is not invariant under
+    rescaling single columns.
+    """
+    original = run_gmm(trial, "true", seed)
+    motion = load_trial(trial)
+    names = [c for c in motion.channels if not c.startswith("root.")]
+    X = features(trial)[:, original.columns]
+    used = [names[i] for i in original.columns]
+    truth = load_labels(trial)
+    rows = []
+    for description, column, factor, scale_reg in RESCALINGS:
+        s = np.ones(X.shape[1])
+        if column is None:
+            s[:] = factor
+        else:
+            s[used.index(column)] = factor
+        Xs = X * s
+        log_w = np.log(original.weights)[None, :]
+        before = logsumexp(log_w + log_gaussian_diag(X, original.means, original.variances), axis=1)
+        joint = log_w + log_gaussian_diag(Xs, original.means * s, original.variances * s**2)
+        after = logsumexp(joint, axis=1)
+        reg = 1e-6 * factor**2 if scale_reg else 1e-6
+        with threadpool_limits(limits=1):
+            refit = segment_gmm(Xs, original.n_components, random_state=seed, reg_covar=reg, constant_columns="drop")
+        agreeing = evaluation.frame_accuracy(original.labels, refit.labels) * original.n_frames
+        rows.append(
+            RescalingCheck(
+                rescaling=description,
+                log_likelihood_shift=float((after - before).mean()),
+                expected_shift=float(-np.log(np.abs(s)).sum()),
+                same_labels_carried_over=bool(np.array_equal(joint.argmax(axis=1), original.labels)),
+                refit_changes=refit.n_raw_cuts,
+                refit_f1_1s=float(evaluation.cut_score(truth.cuts, refit.raw_cuts, CMU_FPS).f1),
+                refit_frames_differing=int(round(original.n_frames - agreeing)),
+            )
+        )
+    return tuple(rows)
+
+
+@output("table4_5_gmm_rescaling.csv")
+def table_4_5_rescaling() -> pd.DataFrame:
+    """:func:`rescaling_checks` of 86_01 as a table (log-likelihoods per frame, 4 decimals), with
+    the original fit's changes and F1 at 1 s in the first row."""
+    original = run_gmm("86_01", "true", SEED)
+    truth = load_labels("86_01")
+    rows = [{"rescaling": "none (degrees)", "log_likelihood_shift": 0.0, "expected_shift": 0.0,
+             "same_labels_carried_over": True, "refit_changes": original.n_raw_cuts,
+             "refit_f1_1s": round(evaluation.cut_score(truth.cuts, original.raw_cuts, CMU_FPS).f1, 4),
+             "refit_frames_differing": 0}]  # fmt: skip
+    for check in rescaling_checks("86_01", SEED):
+        row = dict(check.__dict__)
+        for key in ("log_likelihood_shift", "expected_shift", "refit_f1_1s"):
+            row[key] = round(row[key], 4)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def cut_scores(truth: np.ndarray, cuts: np.ndarray) -> dict[str, float]:
     """Precision/recall/F1 at the margins of :data:`MARGINS` (:func:`mocaplib.evaluation.cut_score`:
     ruptures' rule, a found cut matches a true one if ``|found - true| < margin`` frames, strict,
@@ -141,6 +495,58 @@ def cut_scores(truth: np.ndarray, cuts: np.ndarray) -> dict[str, float]:
         scores[f"recall_{tag}"] = score.recall
         scores[f"f1_{tag}"] = score.f1
     return scores
+
+
+@output("fig4_1_gmm_structure.png")
+def figure_4_1_gmm_structure():
+    """Figure 4.1: the structure of a Gaussian mixture model (drawn, after the thesis's 4.1).
+
+    A frame x enters M Gaussian components; their densities, weighted by pi_i, add up to
+    p(x | lambda); the segmentation keeps, per frame, the component with the largest weighted
+    density. Schematic: the bells are drawn shapes, not fitted data.
+    """
+    fig = new_figure(10, 4.8)
+    fig.set_layout_engine("none")  # one full-figure axes, positions in figure fractions
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.axis("off")
+    box = dict(boxstyle="round,pad=0.012", linewidth=1.0)
+
+    def arrow(a, b, **kw):
+        ax.add_patch(FancyArrowPatch(a, b, arrowstyle="-|>", mutation_scale=10, linewidth=1.0, color="0.25", **kw))
+
+    ax.add_patch(FancyBboxPatch((0.03, 0.43), 0.15, 0.16, facecolor="#eef3fb", edgecolor="0.3", **box))
+    ax.text(0.105, 0.535, r"frame $\mathbf{x}_t$", ha="center", va="center", fontsize=10)
+    ax.text(0.105, 0.475, "D joint angles", ha="center", va="center", fontsize=8, color="0.3")
+    rows = ((0.81, "1"), (0.60, "2"), (0.29, "M"))
+    widths = (0.9, 1.4, 0.7)
+    node = (0.72, 0.51)
+    for (y, i), width in zip(rows, widths):
+        ax.add_patch(FancyBboxPatch((0.30, y - 0.07), 0.24, 0.14, facecolor="#fbf3e6", edgecolor="0.3", **box))
+        ax.text(0.31, y + 0.035, rf"$N_{i}(\mathbf{{x}}\,|\,\mu_{i}, \Sigma_{i})$", ha="left", va="center", fontsize=9)
+        u = np.linspace(-3, 3, 60)
+        ax.plot(0.42 + 0.018 * u * width, y - 0.055 + 0.07 * np.exp(-0.5 * u**2), color="#d95f02", linewidth=1.2)
+        arrow((0.19, 0.51), (0.295, y), connectionstyle="arc3,rad=0")
+        arrow((0.545, y), (node[0] - 0.026, node[1] + (y - node[1]) * 0.12))
+        ax.text(0.63, (y + node[1]) / 2 + 0.035, rf"$\pi_{i}$", ha="center", va="center", fontsize=10, color="#1b4f9c")
+    ax.text(0.42, 0.455, r"$\vdots$", ha="center", va="center", fontsize=16)
+    ax.add_patch(Ellipse(node, 0.05, 0.05 * 10 / 4.8, facecolor="white", edgecolor="0.25", linewidth=1.0))
+    ax.text(*node, r"$\Sigma$", ha="center", va="center", fontsize=12)
+    arrow((node[0] + 0.027, node[1]), (0.80, node[1]))
+    ax.text(0.81, node[1] + 0.045, r"$p(\mathbf{x}\,|\,\lambda)$", ha="left", va="center", fontsize=11)
+    ax.text(0.81, node[1] - 0.045, r"$=\sum_{i=1}^{M} \pi_i N_i(\mathbf{x}\,|\,\lambda_i)$", ha="left", va="center", fontsize=9)
+    ax.text(0.5, 0.115,
+            r"$N_i(\mathbf{x}\,|\,\lambda_i) = (2\pi)^{-D/2}\,|\Sigma_i|^{-1/2}"
+            r"\exp\{-\frac{1}{2}(\mathbf{x}-\mu_i)^T\Sigma_i^{-1}(\mathbf{x}-\mu_i)\}$,   "
+            r"$\Sigma_i$ diagonal,   $\lambda = \{\pi_i, \mu_i, \Sigma_i\}_{i=1..M}$",
+            ha="center", va="center", fontsize=9)  # fmt: skip
+    ax.text(0.5, 0.045, r"segmentation: frame $t$ gets $\arg\max_i\, \pi_i N_i(\mathbf{x}_t\,|\,\lambda_i)$; "
+            "a cut wherever two consecutive frames get different components",
+            ha="center", va="center", fontsize=8, color="0.3")  # fmt: skip
+    ax.text(0.5, 0.96, "Figure 4.1: structure of a Gaussian mixture model (M components, weights summing to 1)",
+            ha="center", va="center", fontsize=10)  # fmt: skip
+    return fig
 
 
 def _segment_frames(trial: str, label: str, occurrence: int) -> tuple[int, int]:
@@ -189,14 +595,49 @@ def figure_4_2_pca_behaviours():
     return fig
 
 
+_UNMATCHED_GREYS = ("0.55", "0.35", "0.75", "0.2", "0.65", "0.45")
+
+
+def component_colours(trial: str, labels: np.ndarray) -> dict[int, str]:
+    """Colour of every component: that of its matched behaviour (:func:`component_behaviours`,
+    colours of :func:`mocaplib.plotting.label_colours`), greys for components without one."""
+    behaviour_colours = label_colours(load_labels(trial).behaviours)
+    colours, grey = {}, 0
+    for k, behaviour in component_behaviours(trial, labels).items():
+        if behaviour is None:
+            colours[k] = _UNMATCHED_GREYS[grey % len(_UNMATCHED_GREYS)]
+            grey += 1
+        else:
+            colours[k] = behaviour_colours[behaviour]
+    return colours
+
+
+def _ellipse_2d(ax, mean2: np.ndarray, cov2: np.ndarray, colour: str, n_sd: float = 2.0) -> None:
+    values, vectors = np.linalg.eigh(cov2)
+    angle = np.degrees(np.arctan2(vectors[1, -1], vectors[0, -1]))
+    width, height = 2 * n_sd * np.sqrt(values[::-1])
+    ax.add_patch(Ellipse(mean2, width, height, angle=angle, facecolor="none", edgecolor=colour, linewidth=1.8))
+    ax.add_patch(Ellipse(mean2, width, height, angle=angle, facecolor="none", edgecolor="black", linewidth=0.5))
+    ax.plot(*mean2, marker="+", color="black", markersize=8, markeredgewidth=1.2)
+
+
 @output("fig4_3_gmm_clusters.png")
 def figure_4_3_gmm_clusters(trial: str = "86_01", seed: int = SEED):
     """Figure 4.3: frames coloured by GMM component (K = number of labelled behaviours), over
-    time under the labelled segments, and in the 2-D PCA plane beside the labelled behaviours."""
+    time under the labelled segments, and in the 2-D PCA plane beside the labelled behaviours.
+
+    Each component has the colour of the behaviour it is matched to (one-to-one, Hungarian:
+    :func:`component_behaviours`). Ellipses: each component's Gaussian projected on the PCA plane
+    (mean ``W^T (mu_k - m)``, covariance ``W^T Sigma_k W`` for the plane's basis W), at 2 standard
+    deviations; PCA of the trial's non-constant columns (centred, unscaled).
+    """
     labels = load_labels(trial)
     result = run_gmm(trial, "true", seed)
-    fig = new_figure(11, 6.5)
-    grid = fig.add_gridspec(2, 2, height_ratios=(1, 2.6))
+    colours = component_colours(trial, result.labels)
+    matched = component_behaviours(trial, result.labels)
+    frame_labels = labels.frame_labels()
+    fig = new_figure(11, 7.6)
+    grid = fig.add_gridspec(2, 2, height_ratios=(1, 2.9))
     strip = fig.add_subplot(grid[0, :])
     behaviour_colours = label_colours(labels.behaviours)
     for segment in labels.segments:
@@ -204,33 +645,46 @@ def figure_4_3_gmm_clusters(trial: str = "86_01", seed: int = SEED):
         strip.text((segment.first + segment.last) / 2, 1, segment.label, ha="center", va="center", fontsize=7)
     runs = np.concatenate([[0], result.raw_cuts, [result.n_frames]])
     for a, b in zip(runs[:-1], runs[1:]):
-        strip.barh(0, b - a, left=a + 0.5, height=0.8, color=_COMPONENT_PALETTE[result.labels[a] % len(_COMPONENT_PALETTE)])
+        strip.barh(0, b - a, left=a + 0.5, height=0.8, color=colours[int(result.labels[a])])
+        if b - a >= 150:
+            strip.text((a + b) / 2 + 0.5, 0, str(int(result.labels[a])), ha="center", va="center", fontsize=7)
     for cut in labels.cuts:
         strip.axvline(cut + 0.5, color="black", linewidth=0.8, linestyle=":")
     strip.set_yticks([0, 1], [f"GMM component\n(K={result.n_components}, {result.n_raw_cuts} changes)", "human labels"], fontsize=8)
     strip.set_xlim(0.5, result.n_frames + 0.5)
-    strip.set_xlabel("frame (120 fps); dotted: human cuts", fontsize=8)
+    strip.set_xlabel("frame (120 fps); dotted: human cuts; numbers: component", fontsize=8)
     strip.tick_params(labelsize=7)
     strip.set_title(f"CMU {trial}: GMM (diagonal covariance, seed {seed}) on the joint angles "
-                    f"({result.columns.size} non-constant of {features(trial).shape[1]})", fontsize=9)
+                    f"({result.columns.size} non-constant of {features(trial).shape[1]}); "
+                    "each component in the colour of its matched behaviour", fontsize=9)  # fmt: skip
 
-    Y, share = _pca2(features(trial))
+    X = features(trial)[:, result.columns]
+    pca = PCA(n_components=2, svd_solver="full").fit(X)
+    Y, share, W = pca.transform(X), pca.explained_variance_ratio_, pca.components_
     left = fig.add_subplot(grid[1, 0])
     right = fig.add_subplot(grid[1, 1], sharex=left, sharey=left)
-    frame_labels = labels.frame_labels()
     for label in labels.behaviours:
         mask = frame_labels == label
         left.scatter(Y[mask, 0], Y[mask, 1], s=2, alpha=0.5, color=behaviour_colours[label], label=label, linewidths=0)
     for k in range(result.n_components):
         mask = result.labels == k
-        right.scatter(Y[mask, 0], Y[mask, 1], s=2, alpha=0.5, color=_COMPONENT_PALETTE[k % len(_COMPONENT_PALETTE)],
-                      label=f"component {k} ({int(mask.sum())} frames)", linewidths=0)  # fmt: skip
-    for ax, title in ((left, "labelled behaviour"), (right, "GMM component")):
+        inside = frame_labels[mask]
+        names, counts = np.unique(inside, return_counts=True)
+        top = names[np.argmax(counts)]
+        partner = matched[k] if matched[k] is not None else "none"
+        right.scatter(Y[mask, 0], Y[mask, 1], s=2, alpha=0.35, color=colours[k], linewidths=0,
+                      label=f"comp. {k} ~ {partner}: {int(mask.sum())} frames, "
+                            f"{100 * counts.max() / mask.sum():.0f}% {top}")  # fmt: skip
+        mean2 = (result.means[k] - pca.mean_) @ W.T
+        cov2 = (W * result.variances[k]) @ W.T
+        _ellipse_2d(right, mean2, cov2, colours[k])
+    titles = ("by labelled behaviour", "by GMM component; ellipses: 2 s.d.")
+    for ax, title, ncol in ((left, titles[0], 4), (right, titles[1], 1)):
         ax.set_xlabel(f"PC 1 ({100 * share[0]:.0f}%)", fontsize=8)
         ax.set_ylabel(f"PC 2 ({100 * share[1]:.0f}%)", fontsize=8)
         ax.tick_params(labelsize=7)
-        ax.legend(fontsize=7, markerscale=4, frameon=False)
-        ax.set_title(f"{trial} frames on PCs 1-2, by {title}", fontsize=9)
+        ax.legend(fontsize=7, markerscale=4, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=ncol)
+        ax.set_title(f"{trial} frames on PCs 1-2, {title}", fontsize=9)
     return fig
 
 
@@ -315,7 +769,7 @@ def score_row(trial: str, result: GMMSegmentation) -> dict:
 
 
 @output("table4_2_gmm_scores.csv")
-def table_4_2_scores(seed: int = SEED) -> pd.DataFrame:
+def table_4_2_scores(seed: int = SEED, trials: tuple[str, ...] = TRIALS) -> pd.DataFrame:
     """Scores of the raw GMM cuts against the human cuts on :data:`TRIALS` (one seed).
 
     ``k_choice``: ``true`` (K = number of labelled behaviours), ``bic`` (BIC over K = 2..12),
@@ -331,36 +785,38 @@ def table_4_2_scores(seed: int = SEED) -> pd.DataFrame:
     """
     rows = []
     for k_choice, n_init in SCORE_SETTINGS:
-        for trial in TRIALS:
+        for trial in trials:
             result = run_gmm(trial, k_choice, seed, n_init)
             rows.append({"k_choice": k_choice, "n_init": n_init, **score_row(trial, result)})
     return pd.DataFrame(rows)
 
 
 @output("table4_3_gmm_seed_spread.csv")
-def table_4_3_seed_spread(seeds: tuple[int, ...] = SEEDS) -> pd.DataFrame:
+def table_4_3_seed_spread(seeds: tuple[int, ...] = SEEDS, trials: tuple[str, ...] = TRIALS) -> pd.DataFrame:
     """:func:`table_4_2_scores` for K true and K by BIC, once per seed."""
     rows = []
     for k_choice in ("true", "bic"):
-        for trial in TRIALS:
+        for trial in trials:
             for seed in seeds:
                 rows.append({"k_choice": k_choice, "seed": seed, **score_row(trial, run_gmm(trial, k_choice, seed))})
     return pd.DataFrame(rows)
 
 
 @output("fig4_4_gmm_seed_spread.png")
-def figure_4_4_seed_spread():
-    """F1 (0.5 s and 1 s) and number of label changes over 10 seeds, per trial and K choice."""
-    table = table_4_3_seed_spread()
-    fig = new_figure(11, 3.8)
+def figure_4_4_seed_spread(seeds: tuple[int, ...] = SEEDS, trials: tuple[str, ...] = TRIALS):
+    """F1 (0.5 s and 1 s) and number of label changes over the seeds, per trial and K choice."""
+    table = table_4_3_seed_spread(seeds, trials)
+    fig = new_figure(11, 3.9)
     axes = fig.subplots(1, 3)
     offsets = {"true": -0.15, "bic": 0.15}
     colours = {"true": "tab:blue", "bic": "tab:orange"}
     names = {"true": "K = number of behaviours", "bic": "K by BIC (2-12)"}
-    for ax, column, title in zip(axes, ("f1_0.5s", "f1_1s", "n_label_changes"),
-                                 ("F1, margin 0.5 s", "F1, margin 1 s", "label changes (log scale)")):  # fmt: skip
+    panels = (("f1_0.5s", "F1, margin 0.5 s", "F1 of the raw cuts (margin 0.5 s)"),
+              ("f1_1s", "F1, margin 1 s", "F1 of the raw cuts (margin 1 s)"),
+              ("n_label_changes", "label changes (log scale)", "number of label changes"))  # fmt: skip
+    for ax, (column, title, ylabel) in zip(axes, panels):
         for k_choice in ("true", "bic"):
-            for x, trial in enumerate(TRIALS):
+            for x, trial in enumerate(trials):
                 values = table.loc[(table.k_choice == k_choice) & (table.trial == trial), column].to_numpy(float)
                 jitter = np.linspace(-0.06, 0.06, values.size)
                 ax.scatter(x + offsets[k_choice] + jitter, values, s=10, color=colours[k_choice], alpha=0.7,
@@ -369,26 +825,30 @@ def figure_4_4_seed_spread():
                         color=colours[k_choice], linewidth=1.5)  # fmt: skip
         if column == "n_label_changes":
             ax.set_yscale("log")
-            for x, trial in enumerate(TRIALS):
+            for x, trial in enumerate(trials):
                 n_true = int(load_labels(trial).cuts.size)
-                ax.plot([x - 0.3, x + 0.3], [n_true, n_true], color="black", linewidth=1, linestyle=":")
+                ax.plot([x - 0.3, x + 0.3], [n_true, n_true], color="black", linewidth=1, linestyle=":",
+                        label="human cuts" if x == 0 else None)  # fmt: skip
+            ax.legend(fontsize=7, frameon=False, loc="upper left")
         else:
             ax.set_ylim(-0.03, 1.03)
-        ax.set_xticks(range(len(TRIALS)), TRIALS, fontsize=7)
+        ax.set_xticks(range(len(trials)), trials, fontsize=7)
+        ax.set_xlim(-0.5, len(trials) - 0.5)
+        ax.set_xlabel("trial", fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8)
         ax.tick_params(labelsize=7)
         ax.set_title(title, fontsize=9)
     axes[0].legend(fontsize=7, frameon=False, loc="upper right")
-    axes[2].set_ylabel("dotted: human cuts", fontsize=7)
-    fig.suptitle(f"GMM over {len(SEEDS)} seeds (points; bar = median), raw cuts against human labels", fontsize=9)
+    fig.suptitle(f"GMM over {len(seeds)} seeds (points; bar = median), raw cuts against human labels", fontsize=9)
     return fig
 
 
 @output("fig4_5_gmm_bic.png")
-def figure_4_5_bic(seed: int = SEED):
+def figure_4_5_bic(seed: int = SEED, trials: tuple[str, ...] = TRIALS):
     """BIC against K (seed 0) per trial, relative to its value at K = 2, per frame."""
     fig = new_figure(6, 3.8)
     ax = fig.add_subplot()
-    for trial in TRIALS:
+    for trial in trials:
         result = run_gmm(trial, "bic", seed)
         n_true = len(load_labels(trial).behaviours)
         relative = (result.bic - result.bic[0]) / result.n_frames
@@ -405,12 +865,12 @@ def figure_4_5_bic(seed: int = SEED):
 
 
 @output("table4_4_gmm_changes_in_segments.csv")
-def table_4_4_changes_in_segments(seed: int = SEED, margin_seconds: float = 1.0) -> pd.DataFrame:
+def table_4_4_changes_in_segments(seed: int = SEED, margin_seconds: float = 1.0, trials: tuple[str, ...] = TRIALS) -> pd.DataFrame:
     """Per labelled segment (K true, one seed): raw label changes inside the segment farther than
     ``margin_seconds`` from its ends (spurious changes), and how many components it uses."""
     margin = int(round(margin_seconds * CMU_FPS))
     rows = []
-    for trial in TRIALS:
+    for trial in trials:
         labels = load_labels(trial)
         result = run_gmm(trial, "true", seed)
         cuts = result.raw_cuts
