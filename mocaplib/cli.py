@@ -480,21 +480,17 @@ def _summary(outcomes: list[_Outcome]) -> str:
     return "\n".join(lines)
 
 
-def _segment(args: argparse.Namespace, fail: Callable[[str], None]) -> int:
-    from .export import OutputDirectoryError, SEGMENTS_JSON, check_output_directory
+def _segment(args: argparse.Namespace) -> int:
+    from .export import SEGMENTS_JSON, check_output_directory
 
     spec = METHODS[args.method]
-    try:
-        inputs, batch = _resolve_inputs(args.inputs, args.asf, args.fps)
-        if batch:
-            return _run_batch(inputs, args.output, spec, args)
-        (inp,) = inputs
-        if inp.problem is not None:
-            raise _UsageError(inp.problem)
-        check_output_directory(args.output, sources=[inp.amc, *([inp.asf] if inp.asf else [])], overwrite=args.overwrite)
-    except (_UsageError, OutputDirectoryError) as exc:
-        fail(str(exc))
-        return 2
+    inputs, batch = _resolve_inputs(args.inputs, args.asf, args.fps)
+    if batch:
+        return _run_batch(inputs, args.output, spec, args)
+    (inp,) = inputs
+    if inp.problem is not None:
+        raise _UsageError(inp.problem)
+    check_output_directory(args.output, sources=[inp.amc, *([inp.asf] if inp.asf else [])], overwrite=args.overwrite)
     args.progress = None
     outcome = _segment_one(inp, args.output, spec.run, args)
     n_segments = (outcome.n_cuts or 0) + 1
@@ -509,11 +505,13 @@ def _error(message: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``mocaplib`` / ``python -m mocaplib``; returns the exit status.
 
-    Usage errors (a bad option value, an unknown option) raise ``SystemExit(2)`` after one line
-    on stderr, as argparse does.
+    0 done, 1 a file could not be read or segmented, 2 a bad command line (one line on stderr,
+    as argparse prints it; ``--help`` and ``--version`` return 0), 130 interrupted by Ctrl-C.
     """
     try:
         return _main(argv)
+    except SystemExit as exc:  # argparse: usage errors, --help, --version
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     except KeyboardInterrupt:
         print(f"{_PROG}: interrupted; nothing half-written was left", file=sys.stderr)
         return 130
@@ -536,11 +534,13 @@ def _main(argv: list[str] | None) -> int:
     problem = check(args, given) if check is not None else None
     if problem:
         seg.error(problem)
+    from .export import OutputDirectoryError
+
     try:
-        return _segment(args, seg.error)
-    except _UsageError as exc:
-        _error(str(exc))
-        return 2
+        return _segment(args)
+    except (_UsageError, OutputDirectoryError) as exc:
+        seg.error(str(exc))
+        return 2  # pragma: no cover - error() exits
     except Exception as exc:  # noqa: BLE001 - one line, never a traceback
         _error(_one_line(exc))
         return 1
