@@ -1,0 +1,122 @@
+"""The live panels: built without a kernel, driven by setting a control's value, checked against
+direct library calls; the static twins are deterministic."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mocaplib
+from mocaplib import explore
+from mocaplib.errors import InputError
+
+
+@pytest.fixture(scope="module")
+def angles_8601() -> np.ndarray:
+    return mocaplib.joint_angles(mocaplib.load_trial("86_01"))
+
+
+@pytest.fixture(scope="module")
+def pca_panel():
+    return explore.pca_panel()
+
+
+@pytest.fixture(scope="module")
+def gmm_panel():
+    return explore.gmm_panel()
+
+
+def test_pca_panel_shows_default_view(pca_panel, angles_8601):
+    import ipywidgets
+
+    assert isinstance(pca_panel.widget, ipywidgets.VBox)
+    assert set(pca_panel.controls) == {"tau", "window", "lag", "k_sigma", "variant", "trial"}
+    assert pca_panel.image.value[:8] == b"\x89PNG\r\n\x1a\n"
+    direct = mocaplib.segment_pca(angles_8601, variant="text")
+    np.testing.assert_array_equal(pca_panel.view.result.cuts, direct.cuts)
+    assert "cuts " + str(direct.cuts.tolist()) in pca_panel.scores.value
+    # a notebook displays the panel itself as the widget
+    assert "application/vnd.jupyter.widget-view+json" in pca_panel._repr_mimebundle_()
+
+
+def test_pca_panel_redraws_when_a_control_moves(pca_panel, angles_8601):
+    before_png, before_html, before_count = pca_panel.image.value, pca_panel.scores.value, pca_panel.redraws
+    pca_panel.controls["k_sigma"].value = 2.5
+    assert pca_panel.redraws == before_count + 1
+    assert pca_panel.image.value != before_png
+    assert pca_panel.scores.value != before_html
+    direct = mocaplib.segment_pca(angles_8601, variant="text", k_sigma=2.5)
+    np.testing.assert_array_equal(pca_panel.view.result.cuts, direct.cuts)
+    report = mocaplib.evaluate_trial("86_01", direct.cuts)
+    assert pca_panel.view.report.scores[1].f1 == pytest.approx(report.scores[1].f1)
+    assert pca_panel.view.report.covering == pytest.approx(report.covering)
+
+
+def test_pca_panel_variant_resets_its_parameters_and_redraws_once(pca_panel, angles_8601):
+    count = pca_panel.redraws
+    pca_panel.controls["variant"].value = "listing"
+    assert pca_panel.redraws == count + 1
+    assert (pca_panel.controls["tau"].value, pca_panel.controls["lag"].value) == (0.95, 1)
+    direct = mocaplib.segment_pca(angles_8601, variant="listing")
+    np.testing.assert_array_equal(pca_panel.view.result.cuts, direct.cuts)
+    pca_panel.controls["variant"].value = "text"
+    assert pca_panel.view.result.variant == "text"
+
+
+def test_panel_shows_a_refused_setting_instead_of_failing():
+    import ipywidgets
+
+    def compute(*, tau):
+        return explore.pca_static(tau=tau)
+
+    panel = explore.Panel({"tau": ipywidgets.FloatText(value=0.9)}, compute, "test")
+    png = panel.image.value
+    panel.controls["tau"].value = 1.5  # segment_pca refuses tau >= 1
+    assert panel.view is None
+    assert "refused" in panel.scores.value and "tau" in panel.scores.value
+    assert panel.image.value == png  # the last good figure stays
+
+
+def test_gmm_panel_redraws_and_matches_segment_gmm(gmm_panel, angles_8601):
+    assert set(gmm_panel.controls) == {"n_components", "seed", "n_init", "min_duration", "covariance_type", "step", "trial"}
+    assert gmm_panel.controls["n_components"].value == len(mocaplib.load_labels("86_01").behaviours)
+    before_png, before_count = gmm_panel.image.value, gmm_panel.redraws
+    gmm_panel.controls["min_duration"].value = 60
+    assert gmm_panel.redraws == before_count + 1
+    assert gmm_panel.image.value != before_png
+    view = gmm_panel.view
+    step = view.step
+    direct = mocaplib.segment_gmm(angles_8601[::step], 4, random_state=0, min_duration=60 // step, constant_columns="drop")
+    np.testing.assert_array_equal(view.result.smoothed_labels, direct.smoothed_labels)
+    full = np.repeat(direct.smoothed_labels, step)[: angles_8601.shape[0]]
+    np.testing.assert_array_equal(view.frame_labels, full)
+    # the cuts are where consecutive frames change component, at the trial's frame rate
+    np.testing.assert_array_equal(view.cuts, np.flatnonzero(full[1:] != full[:-1]) + 1)
+    assert np.all(view.cuts % step == 0)
+    assert view.report.frame_accuracy == pytest.approx(mocaplib.frame_accuracy(mocaplib.load_labels("86_01").frame_classes(), full))
+
+
+def test_gmm_min_duration_is_rounded_up_to_used_frames():
+    view = explore.gmm_static(min_duration=30, step=4)
+    assert view.used_min_duration == 8
+    runs = np.diff(np.concatenate([[0], np.flatnonzero(np.diff(view.result.smoothed_labels)) + 1, [view.result.n_frames]]))
+    assert runs.min() >= 8
+    assert explore.gmm_static(min_duration=0).min_duration is None
+
+
+def test_static_views_are_deterministic():
+    a, b = explore.pca_static(lag=30), explore.pca_static(lag=30)
+    assert a.scores_text() == b.scores_text()
+    assert a.png(dpi=50) == b.png(dpi=50)
+    g1, g2 = explore.gmm_static(seed=2), explore.gmm_static(seed=2)
+    assert g1.scores_text() == g2.scores_text()
+    assert g1.png(dpi=50) == g2.png(dpi=50)
+
+
+def test_bad_settings_raise_input_error():
+    with pytest.raises(InputError):
+        explore.gmm_static(step=0)
+    with pytest.raises(InputError):
+        explore.gmm_static(min_duration=-5)
+    with pytest.raises(InputError):
+        explore.gmm_static(covariance_type="round")
