@@ -3,26 +3,101 @@
 An AMC file holds a header (``:FULLY-SPECIFIED``, ``:DEGREES`` or ``:RADIANS``) and then frames:
 a frame number on a line of its own, followed by one line per bone, ``<bone> <value> ...``, with
 as many values as the bone has DOFs in the ASF skeleton (6 for the root, in ``:root order``).
+
+The reader follows the text rules of :mod:`mocaplib.asf` (Latin-1, a UTF-8 byte-order mark
+skipped, lines ended by ``\\n``, ``\\r\\n`` or ``\\r`` only, ASCII numbers and frame numbers, the
+same sanity bounds: angles within ±:data:`~mocaplib.asf.MAX_ABS_ANGLE_DEG` degrees, translations
+within ±:data:`~mocaplib.asf.MAX_ABS_LENGTH` length units). Beyond those it requires:
+
+- every frame has exactly one line for the root and for each bone of the skeleton that has DOFs
+  (checked for every frame, against the skeleton, not against the first frame); a line for a
+  bone without DOFs carries no value and is ignored;
+- frame numbers follow each other (``n, n + 1, ...``);
+- the header comes before the first frame and names one angle unit, each keyword at most once.
+
+The writer writes what the reader reads: Latin-1, so the names read from any file are written
+back with the same bytes, and it refuses (``InputError``) anything the reader would refuse.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
+import os
+import secrets
+import unicodedata
+from collections.abc import Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 
 import numpy as np
 
-from .asf import Skeleton
-from .errors import MocapFormatError
+from .asf import (
+    _LENGTH_BOUND_TEXT,
+    _MAX_INTEGER_DIGITS,
+    _NUMBER,
+    _CONTROL,
+    _ROTATION_DOFS,
+    MAX_ABS_LENGTH,
+    Skeleton,
+    _angle_bound,
+    _bone_name_problem,
+    _fields,
+    _is_plain,
+    _read_text,
+    _split_lines,
+    _without_bom,
+)
+from .errors import InputError, MocapFormatError
 
 __all__ = ["Motion", "read_amc", "parse_amc", "write_amc", "CMU_FPS"]
 
 #: Frame rate of the CMU database's AMC files (not stored in the files themselves).
 CMU_FPS = 120.0
 
+_HEADER_KEYWORDS = (":FULLY-SPECIFIED", ":DEGREES", ":RADIANS")
 
-@dataclass(frozen=True, eq=False)
+
+def _checked_fps(fps: object) -> float:
+    """``fps`` as a float, or :class:`InputError` if it is not a finite number > 0."""
+    if isinstance(fps, (bool, np.bool_)) or not isinstance(fps, numbers.Real) or not math.isfinite(fps) or fps <= 0:
+        raise InputError(f"fps {fps!r} cannot be used: expected a finite number > 0 (frames per second)")
+    return float(fps)
+
+
+def _checked_frame_range(frames: object, n_frames: int) -> tuple[int, int]:
+    """``(first, last)``, 1-based and inclusive, within ``1..n_frames`` (``None``: all frames)."""
+    if frames is None:
+        return 1, n_frames
+    if (
+        not isinstance(frames, (tuple, list))
+        or len(frames) != 2
+        or not all(isinstance(f, (int, np.integer)) and not isinstance(f, (bool, np.bool_)) for f in frames)
+    ):
+        raise InputError(f"frames must be None or a pair (first, last) of two integers; got {frames!r}")
+    first, last = int(frames[0]), int(frames[1])
+    if not 1 <= first <= last <= n_frames:
+        raise InputError(f"frames ({first}, {last}) are outside the motion: expected 1 <= first <= last <= {n_frames} (1-based, inclusive)")
+    return first, last
+
+
+def _channel_bounds(channels: Sequence[str], angle_unit: str) -> tuple[np.ndarray, list[str]]:
+    """Per channel: the largest magnitude allowed, and its description for messages."""
+    angle, angle_text = _angle_bound(angle_unit == "deg")
+    bounds, texts = [], []
+    for channel in channels:
+        dof = channel.rsplit(".", 1)[-1].lower()
+        if dof in _ROTATION_DOFS:
+            bounds.append(angle)
+            texts.append(angle_text)
+        else:
+            bounds.append(MAX_ABS_LENGTH)
+            texts.append(_LENGTH_BOUND_TEXT)
+    return np.array(bounds, dtype=float), texts
+
+
+@dataclass(frozen=True, eq=False, repr=False)
 class Motion:
     """A motion: one row of channel values per frame.
 
@@ -33,7 +108,7 @@ class Motion:
     channels
         Channel names such as ``root.TX`` or ``lfemur.rx``, in the file's order.
     fps
-        Frames per second (AMC files do not store it; 120 for CMU).
+        Frames per second (AMC files do not store it; 120 for CMU); a finite number > 0.
     skeleton
         The skeleton the motion was read against.
     angle_unit
@@ -42,6 +117,12 @@ class Motion:
         Number of the first frame in the file (1 for CMU).
     name
         A short name, e.g. ``"86_01"`` (the file stem).
+
+    Raises
+    ------
+    InputError
+        If ``fps`` is not a finite number > 0, ``angle_unit`` is neither ``"deg"`` nor ``"rad"``,
+        or ``values`` is not a 2-D array with one column per channel.
     """
 
     values: np.ndarray
@@ -51,6 +132,18 @@ class Motion:
     angle_unit: str = "deg"
     first_frame: int = 1
     name: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fps", _checked_fps(self.fps))
+        object.__setattr__(self, "channels", tuple(self.channels))
+        if self.angle_unit not in ("deg", "rad"):
+            raise InputError(f"angle_unit must be 'deg' or 'rad', got {self.angle_unit!r}")
+        shape = np.shape(self.values)
+        if len(shape) != 2 or shape[1] != len(self.channels):
+            raise InputError(f"values must be a 2-D array with one column per channel ({len(self.channels)}), got shape {shape}")
+
+    def __repr__(self) -> str:
+        return f"Motion({self.name!r}, {self.n_frames} frames x {len(self.channels)} channels, {self.fps:g} fps, {self.angle_unit})"
 
     @property
     def n_frames(self) -> int:
@@ -73,13 +166,18 @@ class Motion:
         """Bones (``root`` first) in the order their lines appear in each frame."""
         seen: dict[str, None] = {}
         for channel in self.channels:
-            seen.setdefault(channel.split(".", 1)[0], None)
+            seen.setdefault(channel.rsplit(".", 1)[0], None)
         return tuple(seen)
 
     def frames(self, first: int, last: int) -> "Motion":
-        """The frames ``first..last`` (1-based, inclusive, as the thesis numbers them)."""
-        if not 1 <= first <= last <= self.n_frames:
-            raise IndexError(f"frames {first}..{last} are outside 1..{self.n_frames}")
+        """The frames ``first..last`` (1-based, inclusive, as the thesis numbers them).
+
+        Raises
+        ------
+        InputError
+            Unless ``first`` and ``last`` are integers with ``1 <= first <= last <= n_frames``.
+        """
+        first, last = _checked_frame_range((first, last), self.n_frames)
         return Motion(
             values=self.values[first - 1 : last].copy(),
             channels=self.channels,
@@ -97,7 +195,8 @@ def read_amc(path: str | PathLike[str], skeleton: Skeleton, fps: float = CMU_FPS
     Parameters
     ----------
     path
-        The file. CRLF or LF line ends, ``#`` comments and blank lines are accepted.
+        The file. LF, CRLF or CR line ends, a UTF-8 byte-order mark, ``#`` comments and blank
+        lines are accepted (the text rules are in :mod:`mocaplib.asf`).
     skeleton
         The skeleton (from :func:`mocaplib.read_asf`) that defines each bone's DOFs.
     fps
@@ -106,55 +205,68 @@ def read_amc(path: str | PathLike[str], skeleton: Skeleton, fps: float = CMU_FPS
     Returns
     -------
     Motion
+        Channels in the order of the first frame's lines (every frame has the same bones).
 
     Raises
     ------
+    InputError
+        At once, before the file is opened, if ``fps`` is not a finite number > 0 or
+        ``skeleton`` is not a :class:`~mocaplib.Skeleton`.
     MocapFormatError
-        For a malformed file: empty, truncated last frame, wrong number of values on a bone line,
-        a bone the skeleton does not have, a non-numeric value, frames duplicated or out of order.
+        For a malformed file, naming the file, the 1-based line and what was expected: empty,
+        a frame (any frame) without a line for some bone with DOFs, a wrong number of values on
+        a bone line, a bone the skeleton does not have, a value that is not a finite ASCII number
+        or lies beyond the sanity bound, frames duplicated or out of order, a conflicting or
+        misplaced header keyword. Nothing is returned half-parsed.
     """
+    fps = _checked_fps(fps)
+    _check_skeleton(skeleton)
     path = Path(path)
-    try:
-        text = path.read_text(encoding="latin-1")
-    except OSError as exc:
-        raise MocapFormatError(path, None, f"cannot read file: {exc.strerror or exc}") from exc
-    return parse_amc(text, skeleton, fps=fps, source=str(path), name=path.stem)
+    return parse_amc(_read_text(path), skeleton, fps=fps, source=str(path), name=path.stem)
+
+
+def _check_skeleton(skeleton: object) -> None:
+    if not isinstance(skeleton, Skeleton):
+        raise InputError(f"skeleton must be a mocaplib.Skeleton (from read_asf), got {type(skeleton).__name__}")
 
 
 def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str = "<string>", name: str = "") -> Motion:
     """Parse the text of an AMC file (see :func:`read_amc`)."""
+    fps = _checked_fps(fps)
+    _check_skeleton(skeleton)
+    text = _without_bom(text, source)
+    plain = _is_plain(text)  # printable ASCII only: the fast str.split() is exact
     dof_count = {bone.name: len(bone.dof) for bone in skeleton.bones}
     dof_count["root"] = len(skeleton.root.order)
+    required = ["root"] + [bone.name for bone in skeleton.bones if bone.dof]
+    n_required = len(required)
     angle_unit = "deg"
+    header_lines: dict[str, int] = {}
     layout: list[str] | None = None  # bone order of the first frame
-    layout_set: set[str] = set()
     tokens: list[str] = []  # all values, frame after frame, in layout order
     frame_numbers: list[int] = []
     frame_line = 0
     current: dict[str, tuple[int, list[str]]] | None = None  # bone -> (line, its values)
 
     def close_frame(at_line: int) -> None:
-        nonlocal layout, layout_set
+        nonlocal layout
         assert current is not None
-        if layout is None:
-            if not current:
-                raise MocapFormatError(source, frame_line, f"frame {frame_numbers[-1]} has no bone lines")
-            layout = list(current)  # dicts keep insertion order: the file's bone order
-            layout_set = set(layout)
-        missing = [bone for bone in layout if bone not in current]
-        if missing:
+        if len(current) != n_required:  # every stored bone is a distinct bone of `required`
+            missing = [bone for bone in (layout or required) if bone not in current]
             where = "the end of the file" if at_line < 0 else f"line {at_line}"
             raise MocapFormatError(
                 source,
                 frame_line,
                 f"frame {frame_numbers[-1]} ends at {where} without lines for {', '.join(missing)} "
-                f"(expected all {len(layout)} bones of the first frame)",
+                f"(expected one line for each of the {n_required} bones with DOFs of skeleton {skeleton.source}, root included)",
             )
+        if layout is None:
+            layout = list(current)  # dicts keep insertion order: the file's bone order
         for bone in layout:
             tokens.extend(current[bone][1])
 
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        parts = raw.split()
+    for lineno, raw in enumerate(_split_lines(text, plain), start=1):
+        parts = raw.split() if plain else _fields(raw, source, lineno)
         if not parts:
             continue
         head = parts[0]
@@ -163,15 +275,23 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
         if head[0] == ":":
             keyword = head.upper()
             if frame_numbers:
-                raise MocapFormatError(source, lineno, f"header keyword {keyword!r} after the first frame")
-            if keyword == ":DEGREES":
-                angle_unit = "deg"
-            elif keyword == ":RADIANS":
-                angle_unit = "rad"
-            elif keyword != ":FULLY-SPECIFIED":
+                raise MocapFormatError(source, lineno, f"header keyword {keyword!r} after the first frame; expected it before frame {frame_numbers[0]}")
+            if keyword not in _HEADER_KEYWORDS:
                 raise MocapFormatError(source, lineno, f"unknown header keyword {keyword!r}; expected :FULLY-SPECIFIED, :DEGREES or :RADIANS")
+            if len(parts) > 1:
+                raise MocapFormatError(source, lineno, f"expected {keyword} alone on its line, found {' '.join(parts)!r}")
+            if keyword in header_lines:
+                raise MocapFormatError(source, lineno, f"header keyword {keyword!r} appears twice (first at line {header_lines[keyword]}); expected it once")
+            other = {":DEGREES": ":RADIANS", ":RADIANS": ":DEGREES"}.get(keyword)
+            if other in header_lines:
+                raise MocapFormatError(source, lineno, f"header keyword {keyword} conflicts with {other} (line {header_lines[other]}); expected one angle unit")
+            header_lines[keyword] = lineno
+            if keyword != ":FULLY-SPECIFIED":
+                angle_unit = "deg" if keyword == ":DEGREES" else "rad"
             continue
-        if len(parts) == 1 and head.isdigit():
+        if len(parts) == 1 and head.isascii() and head.isdigit():
+            if len(head) > _MAX_INTEGER_DIGITS:
+                raise MocapFormatError(source, lineno, f"frame number of {len(head)} digits; expected at most {_MAX_INTEGER_DIGITS} digits")
             number = int(head)
             if current is not None:
                 close_frame(lineno)
@@ -182,39 +302,47 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
             frame_line = lineno
             current = {}
             continue
-        if current is None:
-            raise MocapFormatError(source, lineno, f"expected a frame number before bone data, found {raw.strip()[:40]!r}")
         expected = dof_count.get(head)
         if expected is None:
-            raise MocapFormatError(source, lineno, f"bone {head!r} is not in skeleton {skeleton.source}")
-        if head in current:
-            raise MocapFormatError(source, lineno, f"bone {head!r} appears twice in frame {frame_numbers[-1]} (first at line {current[head][0]})")
+            if len(parts) == 1:
+                raise MocapFormatError(source, lineno, f"expected a frame number (ASCII digits) or a bone line, found {head[:40]!r}")
+            raise MocapFormatError(source, lineno, f"bone {head[:40]!r} is not in skeleton {skeleton.source}")
+        if current is None:
+            raise MocapFormatError(source, lineno, f"expected a frame number before bone data, found {raw.strip()[:40]!r}")
         del parts[0]
         if len(parts) != expected:
             raise MocapFormatError(source, lineno, f"bone {head!r} has {expected} DOFs in the skeleton, found {len(parts)} values")
-        if layout_set and head not in layout_set:
-            raise MocapFormatError(source, lineno, f"bone {head!r} is not in the first frame's bone list")
+        if not expected:
+            continue  # a bone without DOFs: nothing to record
+        if head in current:
+            raise MocapFormatError(source, lineno, f"bone {head!r} appears twice in frame {frame_numbers[-1]} (first at line {current[head][0]})")
         current[head] = (lineno, parts)
 
     if current is None:
         raise MocapFormatError(source, None, "empty file: expected frames (a frame number line followed by bone lines)")
     close_frame(-1)
     assert layout is not None
-    try:
-        values = np.array(tokens, dtype=float)
-    except ValueError:
-        _raise_first_non_numeric(text, source)
-        raise  # pragma: no cover - _raise_first_non_numeric always raises
-    n_frames = len(frame_numbers)
-    values = values.reshape(n_frames, -1)
     channels: list[str] = []
     for bone in layout:
         dofs = skeleton.root.order if bone == "root" else skeleton.bone(bone).dof
         channels.extend(f"{bone}.{d}" for d in dofs)
+    bounds, _ = _channel_bounds(channels, angle_unit)
+    values = None
+    # float() also reads '1_0', 'nan', 'inf' and (with non-ASCII text) other digits and spaces;
+    # those end on the slow path below, which names the line
+    joined = " ".join(tokens)
+    if "_" not in joined and (plain or joined.isascii()):
+        try:
+            values = np.array(tokens, dtype=float).reshape(len(frame_numbers), len(channels))
+        except ValueError:
+            values = None
+    if values is None or not (np.abs(values) <= bounds).all():  # NaN fails the comparison too
+        _raise_first_bad_value(text, plain, skeleton, angle_unit, source)
+        raise MocapFormatError(source, None, "a value could not be read as a number")  # pragma: no cover
     return Motion(
         values=values,
         channels=tuple(channels),
-        fps=float(fps),
+        fps=fps,
         skeleton=skeleton,
         angle_unit=angle_unit,
         first_frame=frame_numbers[0],
@@ -222,57 +350,167 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
     )
 
 
-def _raise_first_non_numeric(text: str, source: str) -> None:
-    """Find the line with the first value that is not a number (slow path, errors only)."""
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if not line or line[0] in "#:":
+def _raise_first_bad_value(text: str, plain: bool, skeleton: Skeleton, angle_unit: str, source: str) -> None:
+    """Find the first value that is not a finite ASCII number within the bound (errors only).
+
+    Runs after the structure of the file was checked: every line that is not blank, a comment,
+    a header keyword or a frame number is a bone line with the right number of values.
+    """
+    dofs = {bone.name: bone.dof for bone in skeleton.bones}
+    dofs["root"] = skeleton.root.order
+    for lineno, raw in enumerate(_split_lines(text, plain), start=1):
+        parts = raw.split() if plain else _fields(raw, source, lineno)
+        if not parts or parts[0][0] in "#:" or len(parts) == 1:
             continue
-        parts = line.split()
-        if len(parts) == 1 and parts[0].isdigit():
-            continue
-        for token in parts[1:]:
+        bone = parts[0]
+        channels = [f"{bone}.{d}" for d in dofs[bone]]
+        bounds, texts = _channel_bounds(channels, angle_unit)
+        for token, channel, bound, bound_text in zip(parts[1:], channels, bounds, texts):
             try:
-                float(token)
+                value = float(token)
             except ValueError:
-                raise MocapFormatError(source, lineno, f"expected a number for bone {parts[0]!r}, found {token!r}") from None
-    raise MocapFormatError(source, None, "a value could not be read as a number")
+                value = None
+            if value is not None and not math.isfinite(value):
+                raise MocapFormatError(source, lineno, f"bone {bone!r}: {token!r} for {channel} is not a finite number; expected a finite number")
+            if value is None or not _NUMBER.fullmatch(token):
+                raise MocapFormatError(
+                    source, lineno, f"expected a number for bone {bone!r}, found {token!r} ({channel}; numbers are ASCII decimals such as -12.5 or 1.2e-05)"
+                )
+            if abs(value) > bound:
+                kind = "angle" if bound_text != _LENGTH_BOUND_TEXT else "translation"
+                raise MocapFormatError(
+                    source,
+                    lineno,
+                    f"{kind} {value:g} of channel {channel!r} is beyond the sanity bound of {bound_text}; "
+                    "expected a value a capture can give (a larger one is a corrupted number)",
+                )
 
 
-def write_amc(path: str | PathLike[str], motion: Motion, frames: tuple[int, int] | None = None) -> Path:
+def _comment_lines(comments: object) -> list[str]:
+    """``# ...`` lines for ``comments``, or :class:`InputError` naming the bad comment."""
+    if isinstance(comments, (str, bytes)) or not isinstance(comments, Sequence):
+        raise InputError(f"comments must be a sequence of str (one per line), not a {type(comments).__name__}")
+    lines = []
+    for i, comment in enumerate(comments, start=1):
+        if not isinstance(comment, str):
+            raise InputError(f"comment {i} is {type(comment).__name__}; expected str")
+        for character in comment:
+            if unicodedata.category(character) in ("Cc", "Zl", "Zp"):
+                raise InputError(
+                    f"comment {i} ({comment!r}) contains the character U+{ord(character):04X}, a control character or line break; expected one line of printable text"
+                )
+        try:
+            comment.encode("latin-1")
+        except UnicodeEncodeError as exc:
+            raise InputError(
+                f"comment {i} ({comment!r}) has the character {comment[exc.start]!r}, outside Latin-1, the encoding of AMC files; "
+                "escape such text first, e.g. text.encode('ascii', 'backslashreplace').decode('ascii')"
+            ) from None
+        lines.append(f"# {comment}" if comment else "#")
+    return lines
+
+
+def _writable_bone(bone: str) -> None:
+    """:class:`InputError` unless ``bone`` can be written and read back as the same name."""
+    problem = None
+    if not bone or any(c in bone for c in " \t\v\f\r\n") or _CONTROL.search(bone):
+        problem = "an AMC line needs a non-empty name without spaces, tabs or control characters (U+0000 to U+001F, U+007F)"
+    else:
+        problem = _bone_name_problem(bone) if bone != "root" else None
+        if problem is None:
+            try:
+                bone.encode("latin-1")
+            except UnicodeEncodeError:
+                problem = "AMC files are written in Latin-1, as they are read, and this name has characters outside it"
+    if problem:
+        raise InputError(f"bone name {bone!r} cannot be written: {problem}")
+
+
+def write_amc(path: str | PathLike[str], motion: Motion, frames: tuple[int, int] | None = None, *, comments: Sequence[str] = ()) -> Path:
     """Write (part of) a motion as an AMC file.
 
     Parameters
     ----------
     path
-        Destination; parent folders must exist. Written atomically (temporary file, then rename).
+        Destination; its folder must exist. Written atomically: to a temporary file of a unique
+        name (``<name>.<random>.part``) in the same folder, then renamed over ``path`` with
+        :func:`os.replace`. On any failure (Ctrl-C included) the temporary file is removed and
+        an existing ``path`` is left as it was.
     motion
         The motion to write.
     frames
-        ``(first, last)``, 1-based and inclusive, as the thesis numbers frames; ``None`` for all.
+        ``(first, last)``, two integers, 1-based and inclusive, as the thesis numbers frames,
+        with ``1 <= first <= last <= motion.n_frames``; ``None`` (default) for all frames.
         The written frames are numbered from 1, as the thesis's ``seg_i.amc`` files are.
+    comments
+        Lines written first, each as ``# <comment>``, before ``:FULLY-SPECIFIED`` (default: none),
+        e.g. the source file and frame range of a segment; :func:`read_amc` skips them. Each is
+        one line of Latin-1 text: a newline or another control character is refused.
 
     Returns
     -------
     Path
         The written file. Values are written with ``repr`` precision, so reading the file back
-        gives the same floats.
+        gives the same floats; bone names are written in Latin-1, the reader's encoding, so the
+        names of a motion read from any file are written back with the same bytes.
+
+    Raises
+    ------
+    InputError
+        Before anything is written: ``motion`` is not a :class:`Motion`; ``frames`` is not such a
+        pair; a comment is not one line of Latin-1 text; a bone name could not be read back (see
+        :mod:`mocaplib.asf`); a value is not finite or is beyond the readers' sanity bound.
+    OSError
+        If the file cannot be written (no temporary file is left behind).
     """
-    path = Path(path)
-    first, last = (1, motion.n_frames) if frames is None else frames
-    if not 1 <= first <= last <= motion.n_frames:
-        raise IndexError(f"frames {first}..{last} are outside 1..{motion.n_frames}")
+    if not isinstance(motion, Motion):
+        raise InputError(f"motion must be a mocaplib.Motion, got {type(motion).__name__}")
+    first, last = _checked_frame_range(frames, motion.n_frames)
+    out = _comment_lines(comments)
     bones = motion.bone_order()
-    widths = [sum(1 for c in motion.channels if c.split(".", 1)[0] == b) for b in bones]
-    out = [":FULLY-SPECIFIED", ":DEGREES" if motion.angle_unit == "deg" else ":RADIANS"]
-    block = motion.values[first - 1 : last]
-    for number, row in enumerate(block, start=1):
+    for bone in bones:
+        _writable_bone(bone)
+    widths = [sum(1 for c in motion.channels if c.rsplit(".", 1)[0] == b) for b in bones]
+    block = np.asarray(motion.values[first - 1 : last], dtype=float)
+    bounds, texts = _channel_bounds(motion.channels, motion.angle_unit)
+    bad = ~(np.abs(block) <= bounds)  # NaN is bad too
+    if bad.any():
+        row, col = (int(i) for i in np.argwhere(bad)[0])
+        raise InputError(
+            f"frame {first + row} of motion {motion.name!r}, channel {motion.channels[col]!r}, is {block[row, col]!r}; "
+            f"expected a finite value within {texts[col]} (read_amc refuses others)"
+        )
+    out += [":FULLY-SPECIFIED", ":DEGREES" if motion.angle_unit == "deg" else ":RADIANS"]
+    for number, row_values in enumerate(block.tolist(), start=1):
         out.append(str(number))
         col = 0
         for bone, width in zip(bones, widths):
-            out.append(bone + " " + " ".join(repr(float(v)) for v in row[col : col + width]))
+            out.append(bone + " " + " ".join(map(repr, row_values[col : col + width])))
             col += width
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text("\n".join(out) + "\n", encoding="ascii")
-    tmp.replace(path)
+    data = ("\n".join(out) + "\n").encode("latin-1")
+    path = Path(path)
+    _write_atomically(path, data)
     return path
+
+
+def _write_atomically(path: Path, data: bytes) -> None:
+    """Write ``data`` to a uniquely named temporary file beside ``path``, then rename it."""
+    for _ in range(100):
+        tmp = path.with_name(f"{path.name}.{secrets.token_hex(6)}.part")
+        try:
+            handle = open(tmp, "xb")  # exclusive: never another writer's file
+        except FileExistsError:
+            continue
+        break
+    else:  # pragma: no cover - 100 collisions of 48 random bits
+        raise FileExistsError(f"no free temporary name beside {path}")
+    try:
+        with handle:
+            handle.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise

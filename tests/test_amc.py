@@ -85,8 +85,14 @@ def test_write_then_read_gives_the_same_values(tmp_path, skeleton86):
 
 
 def test_write_rejects_frames_outside_the_motion(tmp_path):
-    with pytest.raises(IndexError):
+    with pytest.raises(mocaplib.InputError, match=r"expected 1 <= first <= last <= 173"):
         write_amc(tmp_path / "x.amc", mocaplib.load_trial("02_03"), frames=(0, 10))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_motion_frames_outside_the_motion(tmp_path):
+    with pytest.raises(mocaplib.InputError, match=r"expected 1 <= first <= last <= 173"):
+        mocaplib.load_trial("02_03").frames(170, 174)
 
 
 # --- bad input: one test per case; each names the file and the line -------------------------
