@@ -42,7 +42,8 @@ class MethodSpec:
 
     ``run(X, args)`` takes the frames x dims features and the parsed arguments and returns
     ``(cuts, parameters)``: 1-based cuts (project convention) and a JSON-ready dict.
-    ``args.progress`` is ``None`` (show a progress bar on a terminal) or ``False`` (batch mode).
+    ``args.input_fps`` is the motion's frame rate; ``args.progress`` is ``None`` (a progress bar
+    where someone is watching, see :mod:`mocaplib.progress`) or ``False`` (batch mode).
     ``add_arguments(group)`` adds the method's options to an argparse argument group; options
     given on the command line with another ``--method`` are refused.
     """
@@ -182,12 +183,64 @@ def _gmm_check(args: argparse.Namespace, given: set[str]) -> str | None:
 register_method("gmm", _gmm_run, _gmm_arguments, help="Gaussian mixture, a cut at every change of component (thesis chapter 4)")
 # ---- end gmm ----------------------------------------------------------------------------------
 
+
+# ---- changepoints (the project's label-free segmenter; mocaplib.segmentation.changepoints) -------
+def _cp_defaults() -> dict[str, Any]:
+    import inspect
+
+    from .segmentation.changepoints import segment_changepoints
+
+    return {name: p.default for name, p in inspect.signature(segment_changepoints).parameters.items() if p.default is not p.empty}
+
+
+def _cp_arguments(group: Any) -> None:
+    from .segmentation.changepoints import KERNELS, RULES
+
+    d = _cp_defaults()
+    group.add_argument("--cp-target-fps", type=_real("> 0"), default=d["target_fps"], metavar="RATE", help=f"rate the search runs at, by block averaging; must divide the frame rate (default {d['target_fps']:g})")  # fmt: skip
+    group.add_argument("--cp-kernel", choices=KERNELS, default=d["kernel"], help=f"kernel comparing frames (default {d['kernel']})")
+    group.add_argument("--cp-min-segment-s", type=_real("> 0"), default=d["min_segment_s"], metavar="SECONDS", help=f"shortest segment (default {d['min_segment_s']:g})")  # fmt: skip
+    group.add_argument("--cp-max-cuts", type=_integer(0), default=d["max_cuts"], metavar="K", help=f"most cuts considered (default {d['max_cuts']})")  # fmt: skip
+    group.add_argument("--cp-rule", choices=RULES, default=d["rule"], help=f"how the number of cuts is chosen from the cost curve (default {d['rule']})")  # fmt: skip
+    group.add_argument("--cp-penalty", type=_real(">= 0"), default=d["penalty"], metavar="P", help=f"price of one cut relative to the cost without cuts, with --cp-rule penalty (default {d['penalty']:g})")  # fmt: skip
+    group.add_argument("--cp-n-cuts", type=_integer(0), default=d["n_cuts"], metavar="K", help="use exactly K cuts instead of a rule (default: the rule chooses)")  # fmt: skip
+
+
+def _cp_run(X: np.ndarray, args: argparse.Namespace) -> tuple[np.ndarray, dict]:
+    from .segmentation.changepoints import segment_changepoints
+
+    result = segment_changepoints(
+        X, fps=args.input_fps, target_fps=args.cp_target_fps, kernel=args.cp_kernel, min_segment_s=args.cp_min_segment_s,
+        max_cuts=args.cp_max_cuts, rule=args.cp_rule, penalty=args.cp_penalty, n_cuts=args.cp_n_cuts,
+    )  # fmt: skip
+    parameters = dict(result.params)
+    parameters.update(n_cuts=result.n_cuts, costs=[c if math.isfinite(c) else None for c in result.costs.tolist()])
+    return result.cuts, parameters
+
+
+def _cp_check(args: argparse.Namespace, given: set[str]) -> str | None:
+    from .features import resample_factor
+
+    if "cp_penalty" in given and args.cp_rule != "penalty":
+        return "--cp-penalty is used only with --cp-rule penalty"
+    if "cp_n_cuts" in given and given & {"cp_rule", "cp_penalty"}:
+        return "--cp-n-cuts fixes the number of cuts: --cp-rule and --cp-penalty cannot be used with it"
+    try:
+        resample_factor(args.fps or 120.0, args.cp_target_fps)
+    except MocaplibError as exc:
+        return f"--cp-target-fps {args.cp_target_fps:g}: {exc}"
+    return None
+
+
+register_method("changepoints", _cp_run, _cp_arguments, help="kernel change points on standardised features, the number of cuts chosen without labels")
+
 #: Checks across one method's options: ``check(args, given_dests) -> message or None``.
-_METHOD_CHECKS: dict[str, Callable[[argparse.Namespace, set[str]], str | None]] = {"gmm": _gmm_check}
+_METHOD_CHECKS: dict[str, Callable[[argparse.Namespace, set[str]], str | None]] = {"gmm": _gmm_check, "changepoints": _cp_check}
 
 _EPILOG = """\
 examples:
   python -m mocaplib segment 86_01 -o out/86_01
+  python -m mocaplib segment 86_01 --method changepoints -o out/86_01_cp
   python -m mocaplib segment 86_01 --method pca --pca-variant listing --pca-k-sigma 4 -o out/86_01
   python -m mocaplib segment take.amc --asf actor.asf --method gmm --gmm-components 4 -o out/take
   python -m mocaplib segment data/02 "more/*.amc" --pca-window 120 --jobs 2 -o out/batch
@@ -408,7 +461,7 @@ def _segment_one(inp: _Input, folder: Path, run: Callable, args: argparse.Namesp
         skeleton = read_asf(inp.asf)
         motion = read_amc(inp.amc, skeleton, fps=inp.fps)
         X = joint_angles(motion)
-        cuts, parameters = run(X, args)
+        cuts, parameters = run(X, argparse.Namespace(**{**vars(args), "input_fps": motion.fps}))
         extra = {"skeleton": {"file": str(inp.asf), "sha256": file_sha256(inp.asf)}, "trial": inp.trial, "features": "joint_angles"}
         export_segments(
             motion, cuts, folder, source=inp.amc, parameters={"method": args.method, **parameters}, overwrite=args.overwrite, extra=extra
@@ -440,7 +493,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _run_batch(inputs: list[_Input], out: Path, spec: MethodSpec, args: argparse.Namespace) -> int:
-    from tqdm.auto import tqdm
+    from .progress import progress
 
     if out.exists() and not out.is_dir():
         raise _UsageError(f"output folder {out} exists and is not a folder")
@@ -457,7 +510,7 @@ def _run_batch(inputs: list[_Input], out: Path, spec: MethodSpec, args: argparse
     else:
         results = (_batch_task(*t) for t in tasks)
     outcomes = []
-    for outcome in tqdm(results, total=len(tasks), desc="segment", unit="file", disable=None):
+    for outcome in progress(results, total=len(tasks), desc="segment"):
         outcomes.append(outcome)
     print(_summary(outcomes))
     return 1 if any(o.error for o in outcomes) else 0
