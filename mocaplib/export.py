@@ -184,7 +184,7 @@ def export_segments(
                     f"{name}: frames {a}-{b} of {_ascii(described)} ({b - a + 1} of {n} frames, renumbered from 1)",
                     f"written by mocaplib {_version()}; cuts and parameters in {SEGMENTS_JSON}",
                 ]
-                _write_segment(staging / name, motion, (a, b), header)
+                write_amc(staging / name, motion, frames=(a, b), comments=header)
             (staging / SEGMENTS_JSON).write_text(text, encoding="utf-8")
             _install(staging, folder)
         finally:
@@ -408,15 +408,6 @@ def _check_cuts(cuts: object, n: int) -> np.ndarray:
     if np.any(np.diff(c) <= 0) or c[0] < 1 or c[-1] >= n:
         raise InputError(f"cuts must increase within 1..{n - 1}; got {c.tolist()[:10]}")
     return c
-
-
-def _write_segment(path: Path, motion: Motion, frames: tuple[int, int], comments: list[str]) -> None:
-    import inspect
-
-    if "comments" in inspect.signature(write_amc).parameters:
-        write_amc(path, motion, frames=frames, comments=comments)
-    else:  # TEMPORARY until write_amc takes comments
-        write_amc(path, motion, frames=frames)
 
 
 def _ascii(text: str) -> str:
