@@ -37,6 +37,13 @@ def main() -> None:
         seconds = median_time(lambda: mocaplib.read_amc(path, skeleton))
         motion = mocaplib.read_amc(path, skeleton)
         print(f"read_amc {trial} ({megabytes:.2f} MB, {motion.n_frames} frames): {seconds:.3f} s = {megabytes / seconds:.1f} MB/s")
+        with tempfile.TemporaryDirectory() as folder:
+            # a non-ASCII byte anywhere (here 0x85, '...' in cp1252, in a comment) makes the reader
+            # split lines by its general rule and check the text for control characters
+            careful = Path(folder) / f"{trial}.amc"
+            careful.write_bytes(b"# \x85\r\n" + path.read_bytes())
+            slow = median_time(lambda: mocaplib.read_amc(careful, skeleton), repeats=3)
+            print(f"read_amc {trial} with a non-ASCII comment (careful path): {slow:.3f} s")
         fk = median_time(lambda: mocaplib.forward_kinematics(motion), repeats=3)
         print(f"forward_kinematics {trial}: {fk:.3f} s = {motion.n_frames / fk:,.0f} frames/s")
         with tempfile.TemporaryDirectory() as folder:

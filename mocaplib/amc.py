@@ -134,6 +134,7 @@ class Motion:
     name: str = ""
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "values", np.asarray(self.values))
         object.__setattr__(self, "fps", _checked_fps(self.fps))
         object.__setattr__(self, "channels", tuple(self.channels))
         if self.angle_unit not in ("deg", "rad"):
@@ -235,7 +236,10 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
     fps = _checked_fps(fps)
     _check_skeleton(skeleton)
     text = _without_bom(text, source)
-    plain = _is_plain(text)  # printable ASCII only: the fast str.split() is exact
+    plain = _is_plain(text)  # printable ASCII only: str.splitlines() and str.split() are exact
+    # without control characters, str.split() is exact on every ASCII line; only the other
+    # lines (non-ASCII names or comments) need the careful tokeniser
+    ascii_split = plain or _CONTROL.search(text) is None
     dof_count = {bone.name: len(bone.dof) for bone in skeleton.bones}
     dof_count["root"] = len(skeleton.root.order)
     required = ["root"] + [bone.name for bone in skeleton.bones if bone.dof]
@@ -246,7 +250,8 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
     tokens: list[str] = []  # all values, frame after frame, in layout order
     frame_numbers: list[int] = []
     frame_line = 0
-    current: dict[str, tuple[int, list[str]]] | None = None  # bone -> (line, its values)
+    current: dict[str, list[str]] | None = None  # bone -> its values, in the current frame
+    lines = _split_lines(text, plain)
 
     def close_frame(at_line: int) -> None:
         nonlocal layout
@@ -263,13 +268,25 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
         if layout is None:
             layout = list(current)  # dicts keep insertion order: the file's bone order
         for bone in layout:
-            tokens.extend(current[bone][1])
+            tokens.extend(current[bone])
 
-    for lineno, raw in enumerate(_split_lines(text, plain), start=1):
-        parts = raw.split() if plain else _fields(raw, source, lineno)
+    get_dof_count = dof_count.get
+    for lineno, raw in enumerate(lines, start=1):
+        parts = raw.split() if plain or (ascii_split and raw.isascii()) else _fields(raw, source, lineno)
         if not parts:
             continue
         head = parts[0]
+        expected = get_dof_count(head)
+        if expected is not None and current is not None:  # a bone line inside a frame: most lines
+            del parts[0]
+            if len(parts) != expected:
+                raise MocapFormatError(source, lineno, f"bone {head!r} has {expected} DOFs in the skeleton, found {len(parts)} values")
+            if expected:  # a bone without DOFs has nothing to record
+                if head in current:
+                    first = next(i for i in range(frame_line, lineno) if _fields(lines[i], source, i + 1)[:1] == [head]) + 1
+                    raise MocapFormatError(source, lineno, f"bone {head!r} appears twice in frame {frame_numbers[-1]} (first at line {first})")
+                current[head] = parts
+            continue
         if head[0] == "#":
             continue
         if head[0] == ":":
@@ -302,21 +319,11 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
             frame_line = lineno
             current = {}
             continue
-        expected = dof_count.get(head)
         if expected is None:
             if len(parts) == 1:
                 raise MocapFormatError(source, lineno, f"expected a frame number (ASCII digits) or a bone line, found {head[:40]!r}")
             raise MocapFormatError(source, lineno, f"bone {head[:40]!r} is not in skeleton {skeleton.source}")
-        if current is None:
-            raise MocapFormatError(source, lineno, f"expected a frame number before bone data, found {raw.strip()[:40]!r}")
-        del parts[0]
-        if len(parts) != expected:
-            raise MocapFormatError(source, lineno, f"bone {head!r} has {expected} DOFs in the skeleton, found {len(parts)} values")
-        if not expected:
-            continue  # a bone without DOFs: nothing to record
-        if head in current:
-            raise MocapFormatError(source, lineno, f"bone {head!r} appears twice in frame {frame_numbers[-1]} (first at line {current[head][0]})")
-        current[head] = (lineno, parts)
+        raise MocapFormatError(source, lineno, f"expected a frame number before bone data, found {raw.strip()[:40]!r}")
 
     if current is None:
         raise MocapFormatError(source, None, "empty file: expected frames (a frame number line followed by bone lines)")
@@ -330,14 +337,18 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
     values = None
     # float() also reads '1_0', 'nan', 'inf' and (with non-ASCII text) other digits and spaces;
     # those end on the slow path below, which names the line
-    joined = " ".join(tokens)
-    if "_" not in joined and (plain or joined.isascii()):
+    if plain:
+        readable = "_" not in text or "_" not in " ".join(tokens)
+    else:
+        joined = " ".join(tokens)
+        readable = "_" not in joined and joined.isascii()
+    if readable:
         try:
             values = np.array(tokens, dtype=float).reshape(len(frame_numbers), len(channels))
         except ValueError:
             values = None
     if values is None or not (np.abs(values) <= bounds).all():  # NaN fails the comparison too
-        _raise_first_bad_value(text, plain, skeleton, angle_unit, source)
+        _raise_first_bad_value(lines, skeleton, angle_unit, source)
         raise MocapFormatError(source, None, "a value could not be read as a number")  # pragma: no cover
     return Motion(
         values=values,
@@ -350,7 +361,7 @@ def parse_amc(text: str, skeleton: Skeleton, fps: float = CMU_FPS, source: str =
     )
 
 
-def _raise_first_bad_value(text: str, plain: bool, skeleton: Skeleton, angle_unit: str, source: str) -> None:
+def _raise_first_bad_value(lines: list[str], skeleton: Skeleton, angle_unit: str, source: str) -> None:
     """Find the first value that is not a finite ASCII number within the bound (errors only).
 
     Runs after the structure of the file was checked: every line that is not blank, a comment,
@@ -358,8 +369,8 @@ def _raise_first_bad_value(text: str, plain: bool, skeleton: Skeleton, angle_uni
     """
     dofs = {bone.name: bone.dof for bone in skeleton.bones}
     dofs["root"] = skeleton.root.order
-    for lineno, raw in enumerate(_split_lines(text, plain), start=1):
-        parts = raw.split() if plain else _fields(raw, source, lineno)
+    for lineno, raw in enumerate(lines, start=1):
+        parts = _fields(raw, source, lineno)
         if not parts or parts[0][0] in "#:" or len(parts) == 1:
             continue
         bone = parts[0]

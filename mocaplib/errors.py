@@ -2,7 +2,10 @@
 
 Every problem with an input file is reported as :class:`MocapFormatError`, a subclass of
 :class:`ValueError`, whose message names the file, the line and what was expected. Nothing is
-ever returned half-parsed: a reader either returns a complete object or raises.
+ever returned half-parsed: a reader either returns a complete object or raises. Lines are
+counted from 1 and end at ``\n``, ``\r\n`` or ``\r`` only (see :mod:`mocaplib.asf`). A bad
+parameter or array given to a function (``fps=0``, a frame range outside a motion) is an
+:class:`InputError`, also a :class:`ValueError`.
 """
 
 from __future__ import annotations
@@ -28,6 +31,13 @@ class MocapFormatError(MocaplibError, ValueError):
         file as a whole (for example an empty file).
     message
         What was found and what was expected.
+
+    Attributes
+    ----------
+    path, line
+        As given.
+    reason
+        ``message``; ``str(error)`` is ``"<path>, line <line>: <message>"``.
     """
 
     def __init__(self, path: str | PathLike[str], line: int | None, message: str) -> None:
