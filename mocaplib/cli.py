@@ -510,10 +510,29 @@ def _run_batch(inputs: list[_Input], out: Path, spec: MethodSpec, args: argparse
     else:
         results = (_batch_task(*t) for t in tasks)
     outcomes = []
-    for outcome in progress(results, total=len(tasks), desc="segment"):
-        outcomes.append(outcome)
+    try:
+        for outcome in progress(results, total=len(tasks), desc="segment"):
+            outcomes.append(outcome)
+    except KeyboardInterrupt:
+        _clean_after_interrupt(results, [t[1] for t in tasks])
+        raise
     print(_summary(outcomes))
     return 1 if any(o.error for o in outcomes) else 0
+
+
+def _clean_after_interrupt(results: Any, folders: list[Path]) -> None:
+    """Stop the workers, then remove the lock files and temporary folders they left behind."""
+    from .export import OutputBusyError, _remove_leftovers, output_lock
+
+    close = getattr(results, "close", None)
+    if close is not None:
+        close()  # joblib stops its workers
+    for folder in folders:
+        try:
+            with output_lock(folder):  # free: no worker holds it any more
+                _remove_leftovers(folder)
+        except (OutputBusyError, OSError):
+            pass  # still held by a live process: its owner cleans up
 
 
 def _summary(outcomes: list[_Outcome]) -> str:

@@ -462,20 +462,21 @@ def batch_inputs(tmp_path, asf02, amc0204, amc0205) -> Path:
     return data
 
 
-def test_batch_folder_with_a_bad_file(tmp_path, capsys, batch_inputs, skeleton02):
+def test_batch_folder_with_a_bad_file(tmp_path, capsys, cheap_methods, batch_inputs):
     out = tmp_path / "out"
-    status = main(["segment", str(batch_inputs), "--pca-window", WINDOW, "--jobs", "2", "-o", str(out)])
+    status = main(["segment", str(batch_inputs), "--method", "halves", "--jobs", "2", "-o", str(out)])
     assert status == 1
     assert sorted(p.name for p in out.iterdir()) == ["02_04", "02_05"]
-    for name in ("02_04", "02_05"):
+    for name, n_frames in (("02_04", 483), ("02_05", 1854)):
         doc = json.loads((out / name / "segments.json").read_text())
-        X = mocaplib.joint_angles(mocaplib.read_amc(batch_inputs / f"{name}.amc", skeleton02))
-        assert doc["cuts"] == segment_pca(X, window=int(WINDOW)).cuts.tolist()
+        assert doc["cuts"] == [n_frames // 2] and doc["n_frames"] == n_frames
         assert doc["source"]["sha256"] == _sha256(batch_inputs / f"{name}.amc")
     table = capsys.readouterr().out.splitlines()
     assert table[0].split() == ["input", "frames", "cuts", "segments", "seconds", "result"]
     rows = {line.split()[0]: line for line in table[1:4]}
-    assert "FAILED" in rows[str(batch_inputs / "02_99.amc")] and "line 41" in rows[str(batch_inputs / "02_99.amc")]
+    bad = rows[str(batch_inputs / "02_99.amc")]
+    assert "FAILED" in bad and "line 41" in bad
+    assert rows[str(batch_inputs / "02_04.amc")].split()[1:4] == ["483", "1", "2"]
     assert str(out / "02_04") in rows[str(batch_inputs / "02_04.amc")]
     assert table[-1] == "3 input(s): 2 segmented, 1 failed"
 
@@ -507,3 +508,18 @@ def test_batch_inputs_with_the_same_name_are_refused(tmp_path, capsys, batch_inp
     argv = ["segment", str(batch_inputs / "02_04.amc"), str(other / "02_04.amc"), "-o", str(tmp_path / "out")]
     assert main(argv) == 2
     _one_line_error(capsys.readouterr().err, "would both write the folder 02_04")
+
+
+def test_ctrl_c_in_a_parallel_batch_leaves_no_lock_or_partial_folder(tmp_path, batch_inputs):
+    (batch_inputs / "02_99.amc").unlink()
+    out = tmp_path / "out"
+    started, release = tmp_path / "started", tmp_path / "release"
+    argv = ["segment", str(batch_inputs), "--method", "slow", "--jobs", "2", "-o", str(out)]
+    proc = subprocess.Popen([*_python(tmp_path, "slow.py", _SLOW_METHOD), str(started), str(release), *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    _wait_for(started, proc)  # a worker process is segmenting
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130
+    assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err
+    assert list(out.iterdir()) == []  # the workers were stopped: no result, no lock file, no temporary folder
+    release.touch()
