@@ -6,12 +6,13 @@ as many values as the bone has DOFs in the ASF skeleton (6 for the root, in ``:r
 
 The reader follows the text rules of :mod:`mocaplib.asf` (Latin-1, a UTF-8 byte-order mark
 skipped, lines ended by ``\\n``, ``\\r\\n`` or ``\\r`` only, ASCII numbers and frame numbers, the
-same sanity bounds: angles within ±:data:`~mocaplib.asf.MAX_ABS_ANGLE_DEG` degrees, translations
-within ±:data:`~mocaplib.asf.MAX_ABS_LENGTH` length units). Beyond those it requires:
+same sanity bounds: angles at most :data:`~mocaplib.asf.MAX_ABS_ANGLE_DEG` degrees and
+translations at most :data:`~mocaplib.asf.MAX_ABS_LENGTH` length units in magnitude). Beyond
+those it requires:
 
 - every frame has exactly one line for the root and for each bone of the skeleton that has DOFs
-  (checked for every frame, against the skeleton, not against the first frame); a line for a
-  bone without DOFs carries no value and is ignored;
+  (each frame is checked against the skeleton); a line for a bone without DOFs carries no value
+  and is ignored;
 - frame numbers follow each other (``n, n + 1, ...``);
 - the header comes before the first frame and names one angle unit, each keyword at most once.
 

@@ -5,8 +5,8 @@ database, in the thesis's section 2.2: sections ``:version :name :units :documen
 :bonedata :hierarchy``; each bone is a ``begin ... end`` block with ``id name direction length
 axis dof limits``. This reader is written from that description.
 
-Text rules (shared with :mod:`mocaplib.amc`)
----------------------------------------------
+The text rules, shared with :mod:`mocaplib.amc`:
+
 - Files are decoded as Latin-1: every byte is one character, so any file can be read, and
   :func:`mocaplib.write_amc` writes names back with the same bytes. A name written in UTF-8
   therefore appears as its Latin-1 reading (``"Ã©"`` for ``"é"``), identically in the ASF and
@@ -21,12 +21,12 @@ Text rules (shared with :mod:`mocaplib.amc`)
   overflow (``1e400``) are refused at their line, except ``inf``/``-inf`` in ``limits``,
   Acclaim's way of writing an open limit. Integers (bone ids, AMC frame numbers) are ASCII digits
   only, at most 9 of them (:meth:`str.isdigit` would accept superscript digits).
-- Sanity bound: an angle beyond ±:data:`MAX_ABS_ANGLE_DEG` degrees (100 000°, 278 turns; the
-  same angle in radians for ``angle rad`` files and ``:RADIANS`` motions) and a length or
-  translation beyond ±:data:`MAX_ABS_LENGTH` (10⁶ file length units) are refused. Such values
-  cannot come from a capture (the CMU files stay below 2 200° and 45 units) but do come from a
-  corrupted digit or exponent, and they make forward kinematics meaningless. Bone lengths must be
-  ``>= 0``, limits ``low <= high``, ``:units`` values finite and ``> 0``.
+- Sanity bound: an angle larger in magnitude than :data:`MAX_ABS_ANGLE_DEG` degrees (100 000°,
+  278 turns; the same angle in radians for ``angle rad`` files and ``:RADIANS`` motions) and a
+  length or translation larger than :data:`MAX_ABS_LENGTH` (10⁶ file length units) are
+  refused. Such values cannot come from a capture (the CMU files stay below 2 200° and 45 units)
+  but do come from a corrupted digit or exponent, and they make forward kinematics meaningless.
+  Bone lengths must be ``>= 0``, limits ``low <= high``, ``:units`` values finite and ``> 0``.
 - Conflicting or repeated content is refused: a section given twice, a repeated ``:root`` field,
   unit or bone field, a DOF listed twice (``dof rx rx rz``), two bones with one id or one name.
 - A bone name must be one that an AMC line can carry back: not ``root``, no ``.`` (channels are

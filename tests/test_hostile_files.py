@@ -584,3 +584,51 @@ def test_real_files_read_as_every_number_in_file_order(trial):
     expected = naive_values(mocaplib.data.locate(trial))
     assert motion.values.shape == expected.shape
     np.testing.assert_array_equal(motion.values, expected)
+
+
+# --- more structure -------------------------------------------------------------------------------
+
+
+def test_amc_repeated_bone_in_a_file_with_non_ascii_text(tmp_path, skeleton86, amc_bytes):
+    data = b"# caf\xe9\r\n" + amc_bytes.replace(b"\r\nrfingers ", b"\r\nrthumb 1 2\r\nrfingers ", 1)
+    amc_error(put(tmp_path, data), skeleton86, line_no(data, b"rthumb ", 2), rf"'rthumb' appears twice in frame 1 \(first at line {line_no(data, b'rthumb ', 1)}\)")
+
+
+def test_amc_header_keyword_with_text_after_it(tmp_path, skeleton86, amc_bytes):
+    data = amc_bytes.replace(b":DEGREES", b":DEGREES please")
+    amc_error(put(tmp_path, data), skeleton86, line_no(data, b":DEGREES"), r"expected :DEGREES alone on its line")
+
+
+def test_amc_header_keyword_after_the_first_frame(tmp_path, skeleton86, amc_bytes):
+    data = amc_bytes.replace(b"\r\n2\r\n", b"\r\n:RADIANS\r\n2\r\n")
+    amc_error(put(tmp_path, data), skeleton86, line_no(data, b":RADIANS"), r"after the first frame; expected it before frame 1")
+
+
+def test_amc_bone_line_before_the_first_frame(tmp_path, skeleton86, amc_bytes):
+    data = amc_bytes.replace(b":DEGREES\r\n", b":DEGREES\r\nroot 1 2 3 4 5 6\r\n")
+    amc_error(put(tmp_path, data), skeleton86, line_no(data, b"root 1 2 3"), r"expected a frame number before bone data")
+
+
+def test_parse_amc_wants_text(skeleton86, amc_bytes):
+    with pytest.raises(InputError, match=r"as str, got bytes"):
+        mocaplib.amc.parse_amc(amc_bytes, skeleton86)
+
+
+@pytest.mark.parametrize(
+    "change, pattern",
+    [({"angle_unit": "degrees"}, r"angle_unit"), ({"values": np.zeros(62)}, r"2-D"), ({"values": np.zeros((3, 61))}, r"one column per channel")],
+)
+def test_motion_checks_its_fields(reference, change, pattern):
+    fields = {"values": reference.values, "channels": reference.channels, "fps": 120.0, "skeleton": reference.skeleton, **change}
+    with pytest.raises(InputError, match=pattern):
+        mocaplib.Motion(**fields)
+
+
+def test_asf_section_keyword_with_text_after_it(tmp_path, asf_bytes):
+    data = asf_with(asf_bytes, b":units", b":units mass 1.0")
+    asf_error(put(tmp_path, data, "t.asf"), line_no(data, b":units"), r"expected nothing after ':units' on its line")
+
+
+def test_asf_text_under_version(tmp_path, asf_bytes):
+    data = asf_with(asf_bytes, b":version 1.10", b":version\r\n  1.10")
+    asf_error(put(tmp_path, data, "t.asf"), line_no(data, b"1.10"), r"its value goes on the same line")
