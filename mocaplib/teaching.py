@@ -12,6 +12,7 @@ and on the real CMU trial 86_01, so what a student reads is what the library com
 * :func:`em_history` -- EM for a Gaussian mixture with full covariances, keeping every
   iteration's parameters (for drawing how EM moves; thesis 4.1).
 * :func:`covariance_ellipse` -- the points of a Gaussian's ``n_std`` ellipse in 2-D.
+* :func:`show` -- a matplotlib Figure as a notebook image (PNG without changing metadata).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ __all__ = [
     "em_history",
     "gaussian_log_density",
     "covariance_ellipse",
+    "show",
 ]
 
 
@@ -221,3 +223,15 @@ def covariance_ellipse(mean: np.ndarray, covariance: np.ndarray, n_std: float = 
     t = np.linspace(0, 2 * np.pi, n_points)
     circle = np.column_stack([np.cos(t), np.sin(t)])
     return mean + n_std * (circle * np.sqrt(np.clip(values, 0, None))) @ vectors.T
+
+
+def show(figure, dpi: float = 100):
+    """``IPython.display.Image`` of a matplotlib Figure (PNG, no changing metadata), so a figure
+    made with :func:`mocaplib.plotting.new_figure` shows the same under any backend."""
+    import io
+
+    from IPython.display import Image
+
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
+    return Image(data=buffer.getvalue())
