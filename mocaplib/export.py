@@ -22,6 +22,7 @@ import re
 import secrets
 import shutil
 import signal
+import tempfile
 import threading
 from collections.abc import Iterable, Iterator
 from os import PathLike
@@ -246,6 +247,10 @@ def check_output_directory(
         raise OutputDirectoryError(f"output folder {given}: {ancestor} is not a folder")
     if not os.access(ancestor, os.W_OK | os.X_OK):
         raise OutputDirectoryError(f"output folder {given}: no permission to write in {ancestor}")
+    try:  # a real probe: permissions are not the only reason a folder cannot be created
+        os.rmdir(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".probe", dir=ancestor))
+    except OSError as exc:
+        raise OutputDirectoryError(f"output folder {given}: cannot create a folder in {ancestor} ({exc.strerror or exc})") from None
     return folder
 
 
