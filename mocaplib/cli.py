@@ -1,4 +1,4 @@
-"""Command line: python -m mocaplib segment INPUT ... -o OUT [--method pca|gmm] [options].
+"""Command line: python -m mocaplib segment INPUT ... -o OUT [--method pca|gmm|changepoints] [options].
 
 Segments motions (features: the 56 non-root joint angles, as the thesis) and writes every
 segment as seg_001.amc, seg_002.amc, ... plus segments.json (cuts, parameters, the input's
