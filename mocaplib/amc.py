@@ -501,6 +501,8 @@ def write_amc(path: str | PathLike[str], motion: Motion, frames: tuple[int, int]
             col += width
     data = ("\n".join(out) + "\n").encode("latin-1")
     path = Path(path)
+    if "\x00" in str(path):
+        raise InputError(f"cannot write to {str(path)!r}: the path contains a NUL character")
     _write_atomically(path, data)
     return path
 

@@ -73,11 +73,16 @@ _BOMS_REFUSED = ((b"\x00\x00\xfe\xff", "UTF-32"), (b"\xff\xfe\x00\x00", "UTF-32"
 
 
 def _read_text(path: Path) -> str:
-    """The file's text (Latin-1), or a :class:`MocapFormatError` naming the file."""
+    """The file's text (Latin-1), or a :class:`MocapFormatError` naming the file.
+
+    An unusable path (a NUL character in it) is an :class:`InputError`.
+    """
     try:
         data = path.read_bytes()
     except OSError as exc:
         raise MocapFormatError(path, None, f"cannot read file: {exc.strerror or exc}") from exc
+    except ValueError as exc:  # e.g. a NUL character in the path
+        raise InputError(f"cannot open {str(path)!r}: {exc}") from None
     for bom, encoding in _BOMS_REFUSED:
         if data.startswith(bom):
             raise MocapFormatError(path, 1, f"the file starts with a {encoding} byte-order mark; expected 8-bit text (ASCII, Latin-1 or UTF-8)")
@@ -324,6 +329,7 @@ def parse_asf(text: str, source: str = "<string>") -> Skeleton:
     root_fields: dict[str, tuple[int, list[str]]] = {}
     bones: list[Bone] = []
     bone_ids: dict[int, tuple[str, int]] = {}
+    bone_names: dict[str, int] = {}
     hierarchy: dict[str, tuple[str, ...]] = {}
     hierarchy_lines: list[tuple[int, list[str]]] = []
     section: str | None = None
@@ -357,6 +363,9 @@ def parse_asf(text: str, source: str = "<string>") -> Skeleton:
             other, other_line = bone_ids[bone_id]
             raise MocapFormatError(source, idline, f"bone id {bone_id} of {name!r} is also the id of {other!r} (line {other_line}); expected unique ids")
         bone_ids[bone_id] = (name, idline)
+        if name in bone_names:
+            raise MocapFormatError(source, nline, f"bone name {name!r} is also the name of the bone at line {bone_names[name]}; expected unique names")
+        bone_names[name] = nline
         dline, dtok = bone_fields["direction"]
         direction = _floats(dtok, 3, source, dline, "'direction'")
         for value in direction:
@@ -509,10 +518,7 @@ def parse_asf(text: str, source: str = "<string>") -> Skeleton:
     for lineno, value, what in sorted(angles, key=lambda item: item[0]):
         if abs(value) > bound:
             raise MocapFormatError(source, lineno, f"angle {value:g} in {what} is beyond the sanity bound of {bound_text}; expected a real angle (a larger value is a corrupted number)")
-    names = {bone.name for bone in bones}
-    if len(names) != len(bones):
-        dupes = sorted({b.name for b in bones if sum(c.name == b.name for c in bones) > 1})
-        raise MocapFormatError(source, None, f"bone names must be unique; repeated: {', '.join(dupes)}")
+    names = set(bone_names)
     seen_children: dict[str, int] = {}
     for lineno, tokens in hierarchy_lines:
         parent, children = tokens[0], tokens[1:]

@@ -632,3 +632,62 @@ def test_asf_section_keyword_with_text_after_it(tmp_path, asf_bytes):
 def test_asf_text_under_version(tmp_path, asf_bytes):
     data = asf_with(asf_bytes, b":version 1.10", b":version\r\n  1.10")
     asf_error(put(tmp_path, data, "t.asf"), line_no(data, b"1.10"), r"its value goes on the same line")
+
+
+# --- seeded random damage: only the typed error, or a complete motion ----------------------------------
+
+
+def damaged(data: bytes, rng: np.random.Generator) -> bytes:
+    """``data`` with one to three random flips, deletions, insertions, truncations or copies."""
+    out = bytearray(data)
+    for _ in range(int(rng.integers(1, 4))):
+        if not out:
+            break
+        i = int(rng.integers(len(out)))
+        kind = int(rng.integers(6))
+        if kind == 0:
+            out[i] ^= 1 << int(rng.integers(8))
+        elif kind == 1:
+            del out[i : i + int(rng.integers(1, 20))]
+        elif kind == 2:
+            out[i:i] = bytes([int(rng.integers(256))])
+        elif kind == 3:
+            del out[i:]
+        elif kind == 4:
+            out[i:i] = [b"nan", b"1e400", b"\x85", b"\x0c", b"\r", b"_", b"9" * 30, b"#", b":"][int(rng.integers(9))]
+        else:
+            j = int(rng.integers(len(out)))
+            out[i:i] = out[j : j + int(rng.integers(1, 60))]
+    return bytes(out)
+
+
+def test_random_damage_ends_in_the_typed_error_or_a_complete_result(skeleton86, asf_bytes, amc_bytes):
+    rng = np.random.default_rng(20261215)
+    text = amc_bytes.decode("latin-1")
+    for _ in range(300):
+        try:
+            motion = mocaplib.amc.parse_amc(damaged(amc_bytes, rng).decode("latin-1"), skeleton86)
+        except MocapFormatError as error:
+            assert error.line is None or error.line >= 1
+        else:
+            assert motion.values.shape[1] == len(skeleton86.channels()) and np.isfinite(motion.values).all()
+        try:
+            skeleton = mocaplib.asf.parse_asf(damaged(asf_bytes, rng).decode("latin-1"))
+            mocaplib.forward_kinematics(mocaplib.amc.parse_amc(text, skeleton))
+        except MocapFormatError as error:
+            assert error.line is None or error.line >= 1
+
+
+def test_asf_repeated_bone_name_names_both_lines(tmp_path, asf_bytes):
+    data = asf_with(asf_bytes, b"name ltibia", b"name lfemur")
+    asf_error(put(tmp_path, data, "t.asf"), line_no(data, b"name lfemur", 2), rf"bone name 'lfemur' is also the name of the bone at line {line_no(data, b'name lfemur')}")
+
+
+def test_a_path_with_a_nul_character(tmp_path, skeleton86, reference):
+    with pytest.raises(InputError, match=r"NUL|null"):
+        read_amc(str(tmp_path / "a\x00b.amc"), skeleton86)
+    with pytest.raises(InputError, match=r"NUL|null"):
+        read_asf(str(tmp_path / "a\x00b.asf"))
+    with pytest.raises(InputError, match=r"NUL"):
+        write_amc(str(tmp_path / "a\x00b.amc"), reference)
+    assert list(tmp_path.iterdir()) == []
