@@ -120,3 +120,24 @@ def test_bad_settings_raise_input_error():
         explore.gmm_static(min_duration=-5)
     with pytest.raises(InputError):
         explore.gmm_static(covariance_type="round")
+
+
+def test_panels_in_a_live_kernel():
+    """In a Jupyter kernel (as in JupyterLab) a panel displays as a widget and redraws when a
+    control is set from code."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    cells = [
+        "from mocaplib import explore\npca = explore.pca_panel()\npca",
+        "before = pca.image.value\npca.controls['k_sigma'].value = 2.5\nprint(pca.redraws, pca.image.value != before)",
+        "gmm = explore.gmm_panel()\ngmm",
+        "before = gmm.image.value\ngmm.controls['seed'].value = 1\nprint(gmm.redraws, gmm.image.value != before)",
+    ]
+    notebook = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in cells])
+    NotebookClient(notebook, kernel_name="python3", timeout=300).execute()
+    outputs = [c.outputs for c in notebook.cells]
+    for shown in (outputs[0], outputs[2]):
+        assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in shown)
+    assert outputs[1][0]["text"].split() == ["2", "True"]
+    assert outputs[3][0]["text"].split() == ["2", "True"]
