@@ -571,7 +571,7 @@ def _segment(args: argparse.Namespace) -> int:
 
 
 def _error(message: str) -> None:
-    print(f"{_PROG}: error: {' '.join(message.split())}", file=sys.stderr)
+    print(f"{_PROG} segment: error: {' '.join(message.split())}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -444,7 +444,7 @@ def test_a_second_run_into_the_same_folder_is_refused(tmp_path, cheap_methods, a
 def test_python_dash_m(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "mocaplib", "segment", "02_03", "-o", str(tmp_path / "o")], capture_output=True, text=True, timeout=120)  # fmt: skip
     assert proc.returncode == 1
-    assert proc.stderr.startswith("mocaplib: error:") and proc.stderr.count("\n") == 1
+    assert proc.stderr.startswith("mocaplib segment: error:") and proc.stderr.count("\n") == 1
 
 
 # ---- batch mode ----------------------------------------------------------------------------------
