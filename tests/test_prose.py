@@ -50,6 +50,8 @@ def claims_ch3() -> list[str]:
     found = s[s.trial == "86_01"].set_index("variant").n_found
     f1 = s.pivot(index="trial", columns="variant", values="f1@1s")
     row = cuts.set_index("segment")
+    mean = s.groupby("variant")[["precision@1s", "recall@1s"]].mean()
+    first = table("fig3_5_first_cut").set_index("trial")
     return [
         f"its ends differ from the label's by {ends_vs_label.min()} to {ends_vs_label.max()} frames",
         f"lie within {pca_vs_end.loc[1:4].abs().max()} frames of its own segment ends in rows 1-4",
@@ -62,6 +64,22 @@ def claims_ch3() -> list[str]:
         f"({-int(row.listing_minus_label[5])} frames early)",
         f"The text variant is the better of the two on {count(int((f1.text > f1.listing).sum()))} of the five "
         "trials at 1 s",
+        f"the text variant finds on average {f2(mean.loc['text', 'recall@1s'])} of the true transitions (the listing "
+        f"variant {f2(mean.loc['listing', 'recall@1s'])}), but only {f2(mean.loc['text', 'precision@1s'])} of the text "
+        f"variant's cuts ({f2(mean.loc['listing', 'precision@1s'])} of the listing's) are within 1 s of one",
+        f"the test fires at frame {int(row.text_cut[3]) + 1} (label cut {row.label_end[3]})",
+        f"86_01 at frame {first.first_detection['86_01']}, 86_09 at {first.first_detection['86_09']}, 86_10 at "
+        f"{first.first_detection['86_10']}",
+        f"on 86_01 `d` is {first.d_at_detection['86_01']:.1f} against a threshold of "
+        f"{first.threshold_at_detection['86_01']:.1f}",
+        f"the first test comes at frame {first.first_frame_tested.iloc[0]}",
+        "the first detection moves later on every trial (to "
+        + ", ".join(str(v) for v in first.first_detection_min_history_240.iloc[:-1])
+        + f" and {first.first_detection_min_history_240.iloc[-1]}; to "
+        + ", ".join(str(v) for v in first.first_detection_start_241.iloc[:-1])
+        + f" and {first.first_detection_start_241.iloc[-1]})",
+        f"({first.label_first_cut['86_01']} and {first.label_first_cut['86_09']} are the label's first cuts)",
+        f"inside the first walk, which lasts until {first.label_first_cut['86_10']}",
     ]
 
 
@@ -86,6 +104,13 @@ def claims_ch4() -> list[str]:
     ks = sorted(set(bic.K))
     listing_k = listing.K.value_counts()
     other_k = listing.K[listing.K != listing_k.idxmax()]
+    spread_k = spread[spread.k_choice == "bic"].K.value_counts()
+    top_k = spread_k.idxmax()
+    rescaled = table("table4_5_gmm_rescaling").set_index("rescaling")
+    raw = rescaled.loc["none (degrees)"]
+    radians = rescaled.loc["degrees to radians (all columns x pi/180)"]
+    column = rescaled.loc["one column x 10 (lfemur.rx)"]
+    n_better = int((true10.f1_1s > true1.f1_1s).sum())
     return [
         f"lie {thesis.min()}-{thesis.max()} frames (mean {thesis.mean():.0f}) from the human cuts",
         f"Ours with seed 0 lie {ours.min()}-{ours.max()} frames (mean {ours.mean():.0f}) from them",
@@ -112,6 +137,14 @@ def claims_ch4() -> list[str]:
         f"and F1 at 1 s rises from {f2(true1.f1_1s['86_11'])} to {f2(true1['f1_1s_merged_0.5s']['86_11'])}",
         f"(frame accuracy {f2(true1.frame_accuracy['86_01'])} with seed 0, {f2(true10.frame_accuracy['86_01'])} "
         "with the best of 10 starts)",
+        f"K = {top_k}, for seed 0, and in {spread_k[top_k]} of the {spread_k.sum()} seed runs "
+        f"(K = {spread_k.drop(top_k).index[0]} in the other {count(int(spread_k.drop(top_k).sum()))}",
+        f"and raises it on {count(n_better)} of the five trials",
+        f"A refit in radians gives the same {radians.refit_changes} changes",
+        f"{column.refit_changes} changes and F1 at 1 s {f2(column.refit_f1_1s)} instead of {raw.refit_changes} "
+        f"changes and {f2(raw.refit_f1_1s)}, with {column.refit_frames_differing} frames in another component",
+        f"the EM start alone moves F1 at 1 s on 86_01 between {f2(s01.min())} and {f2(s01.max())}, and rescaling one "
+        f"column moves it from {f2(raw.refit_f1_1s)} to {f2(column.refit_f1_1s)}",
     ]
 
 
@@ -121,6 +154,10 @@ def claims_ch5() -> list[str]:
     def length(rows) -> int:
         return sum(r.last - r.first + 1 for r in rows)
 
+    decisions = table("fig5_1_decisions")
+    inside = decisions[(decisions.behaviour_before == "walk") & ~decisions.within_1s_of_join]
+    near = decisions[decisions.within_1s_of_join].iloc[0]
+    last = decisions.iloc[-1]
     pool = usable_ranges()
     walks = sorted((last - first + 1 for _, _, first, last in pool["walk"]), reverse=True)
     walk_segments = sum(1 for r in load_recipe("table5_3") if r.behaviour == "walk")
@@ -133,6 +170,13 @@ def claims_ch5() -> list[str]:
         f"next behaviours have {others[0]}, {others[1]} and {others[2]} usable frames",
         f"The stand-in has {length(load_recipe('table5_3')):,} frames (the Table 5.1 stand-in "
         f"{length(load_recipe('table5_1'))}, thesis 7217)",
+        f"the first at frame {inside.detection_frame.iloc[0]}",
+        f"one at frame {inside.detection_frame.iloc[1]}, {inside.detection_frame.iloc[1] - inside.nearest_true_join.iloc[1]} "
+        "frames after the walk → walk join",
+        f"cut {near.cut} (test fired at frame {near.detection_frame}, {near.nearest_true_join - near.detection_frame} frames "
+        f"before the join at {near.nearest_true_join})",
+        f"$d$ there is {near.ratio_to_previous:.3f} of $d$ at the previous cut",
+        f'is "new" (ratio {last.ratio_to_previous:.3f})',
     ]
 
 

@@ -595,21 +595,14 @@ def figure_4_2_pca_behaviours():
     return fig
 
 
-_UNMATCHED_GREYS = ("0.55", "0.35", "0.75", "0.2", "0.65", "0.45")
-
-
 def component_colours(trial: str, labels: np.ndarray) -> dict[int, str]:
     """Colour of every component: that of its matched behaviour (:func:`component_behaviours`,
-    colours of :func:`mocaplib.plotting.label_colours`), greys for components without one."""
+    colours of :func:`mocaplib.plotting.label_colours`), distinct greys for components without one."""
     behaviour_colours = label_colours(load_labels(trial).behaviours)
-    colours, grey = {}, 0
-    for k, behaviour in component_behaviours(trial, labels).items():
-        if behaviour is None:
-            colours[k] = _UNMATCHED_GREYS[grey % len(_UNMATCHED_GREYS)]
-            grey += 1
-        else:
-            colours[k] = behaviour_colours[behaviour]
-    return colours
+    matched = component_behaviours(trial, labels)
+    unmatched = [k for k, behaviour in matched.items() if behaviour is None]
+    greys = {k: f"{level:.2f}" for k, level in zip(unmatched, np.linspace(0.25, 0.75, max(len(unmatched), 1)))}
+    return {k: greys[k] if behaviour is None else behaviour_colours[behaviour] for k, behaviour in matched.items()}
 
 
 def _ellipse_2d(ax, mean2: np.ndarray, cov2: np.ndarray, colour: str, n_sd: float = 2.0) -> None:
