@@ -1,14 +1,21 @@
 """Forward kinematics of an ASF/AMC motion (thesis section 2.2).
 
-World position of joint j at frame i follows the chain
-``T_root R_root ... T_parent R_parent p0_j``. In the Acclaim convention each bone b has a local
-frame ``C_b`` (from its ``axis`` line) and its AMC values give a rotation ``M_b`` about the local
-axes, composed in DOF order. The world rotation that carries the rest pose of bone b is
+The thesis writes the world position of joint j at frame i as the chain
+``T_root R_root ... T_parent R_parent p0_j``. In the Acclaim convention used here each bone b
+has a local frame ``C_b`` (from its ``axis a1 a2 a3 XYZ`` line: rotations about the fixed x,
+y, z axes in that order, ``C_b = Rz(a3) Ry(a2) Rx(a1)``) and its AMC values give a rotation
+``M_b`` about the local axes, composed in DOF order (``rx ry rz`` gives
+``M_b = Rz(rz) Ry(ry) Rx(rx)``). The world rotation that carries the rest pose of bone b is
 
     A_b = A_parent  C_b  M_b  C_b^-1          (A_root = C_root M_root C_root^-1)
 
 and the end of bone b sits at ``end(parent) + A_b (length_b * direction_b)``, with the root at
-``root.position + (TX, TY, TZ)``. All frames are computed at once with scipy's ``Rotation``.
+``root.position + (TX, TY, TZ)``. So the thesis's ``R_k`` is ``C_k M_k C_k^-1`` and its
+``T_0^k`` the translation by the bone's rest offset ``length_k * direction_k``, which the ASF
+file gives in world axes. All frames are computed at once with scipy's ``Rotation``
+(lower-case ``from_euler("xyz", ...)``, i.e. rotations about fixed axes);
+:func:`mocaplib.chapters.ch2.joint_position_by_chain` is the same computation written out for
+one joint and one frame.
 """
 
 from __future__ import annotations

@@ -49,3 +49,49 @@ def test_root_translation_moves_every_joint_alike(skeleton86):
     motion = mocaplib.Motion(values=values, channels=channels, fps=120.0, skeleton=skeleton86)
     positions = mocaplib.forward_kinematics(motion).positions
     np.testing.assert_allclose(positions[1] - positions[0], np.broadcast_to([1.0, 2.0, -3.0], positions[0].shape), atol=1e-12)
+
+
+def test_written_out_chain_equals_the_library_on_real_data():
+    from mocaplib.chapters import ch2
+
+    motion = mocaplib.load_trial("86_01")
+    fk = mocaplib.forward_kinematics(motion)
+    for frame in (1, 2290, motion.n_frames):
+        chain = np.array([ch2.joint_position_by_chain(motion, joint, frame) for joint in fk.joints])
+        np.testing.assert_allclose(chain, fk.positions[frame - 1], atol=1e-10)
+    # without the axis frames the answer is wrong (the thesis's formula has none): by decimetres
+    gap = np.linalg.norm(ch2.joint_position_by_chain(motion, "lhand", 1000, with_axis=False) - fk.joint("lhand")[999])
+    assert gap > 5.0
+
+
+def test_chain_rejects_bad_input(skeleton86):
+    from mocaplib.chapters import ch2
+    from mocaplib.errors import InputError
+
+    motion = mocaplib.load_trial("86_01")
+    with pytest.raises(InputError):
+        ch2.joint_position_by_chain(motion, "nose", 1)
+    with pytest.raises(InputError):
+        ch2.joint_position_by_chain(motion, "lhand", motion.n_frames + 1)
+    with pytest.raises(InputError):
+        ch2.axis_rotation("w", 10.0)
+
+
+def test_axis_rotation_is_right_handed():
+    from mocaplib.chapters import ch2
+
+    np.testing.assert_allclose(ch2.axis_rotation("z", 90.0) @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(ch2.axis_rotation("x", 90.0) @ [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(ch2.axis_rotation("y", 90.0) @ [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_notebook_statements_of_chapter_2():
+    """The sentences of notebooks/02_background.ipynb: mocgui agreement, the 20 Hz walk."""
+    from mocaplib.chapters import ch2
+
+    check = ch2.forward_kinematics_check()
+    assert check["same_amc_values"].all() and (check["max_abs_difference"] < 1e-12).all()
+    pace = ch2.walking_pace().set_index("frame_rate")
+    # at 120 fps an ordinary (slow) walk; at 20 Hz one step every five seconds
+    assert 0.6 < pace.loc[120.0, "step_period_s"] < 1.2 and 0.3 < pace.loc[120.0, "speed_m_per_s"] < 2.0
+    assert pace.loc[20.0, "step_period_s"] > 4.5
