@@ -5,6 +5,7 @@ Cuts are integers (exact); scores are compared to 1e-4 (the tables round to 4 de
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -74,3 +75,44 @@ def test_sensitivity_evidence():
     assert int((sweep.thesis_matched >= 2).sum()) == 9
     assert sweep["f1@1s"].min() == 0.0 and sweep["f1@1s"].max() == pytest.approx(0.7273, abs=TOL)
     assert sweep.n_cuts.min() == 0 and sweep.n_cuts.max() == 16
+
+
+def test_readable_version_equals_the_library_on_86_01():
+    """The few-line version shown in the notebook gives segment_pca's cuts and e on real data."""
+    X = ch3._features("86_01")
+    cuts, e = ch3.readable_pca_cuts(X)
+    library = ch3.run("86_01", "text")
+    assert cuts.tolist() == library.cuts.tolist()
+    defined = np.isfinite(library.projection_error)
+    assert np.array_equal(defined, np.isfinite(e))
+    assert np.max(np.abs(e[defined] - library.projection_error[defined]) / library.projection_error[defined]) < 1e-9
+
+
+def test_readable_version_follows_its_parameters():
+    """Not a copy of one run: other parameters give the library's other cuts too."""
+    X = ch3._features("86_01")[:2400]
+    cuts, _ = ch3.readable_pca_cuts(X, tau=0.95, lag=30, k_sigma=2.5)
+    assert cuts.tolist() == ch3.segment_pca(X, tau=0.95, lag=30, k_sigma=2.5).cuts.tolist()
+
+
+def test_first_cut_checks():
+    table = ch3.first_cut_checks()
+    assert table.trial.tolist() == ["86_01", "86_09", "86_10"]
+    # the early cut: inside the first walk, with d barely above its threshold
+    assert (table.first_detection < table.label_first_cut).all()
+    assert (table.d_at_detection > table.threshold_at_detection).all()
+    assert ((table.d_at_detection - table.threshold_at_detection) / table.threshold_at_detection < 0.01).all()
+    assert (table.first_frame_tested == 240 + 60 + 60).all()
+    # the subject speeds up over the first seconds
+    assert (table.speed_frame_450 > table.speed_frame_120).all()
+    # longer statistics or a later start move the first cut later on every trial
+    assert (table.first_detection_min_history_240 > table.first_detection).all()
+    assert (table.first_detection_start_241 > table.first_detection).all()
+
+
+def test_sensitivity_grid_holds_the_defaults():
+    """Figure 3.4 tints the default of each variant: every default must be a grid value."""
+    for variant in ch3.VARIANTS:
+        res = ch3.run("86_01", variant)
+        for parameter, value in (("tau", res.tau), ("lag", res.lag), ("k_sigma", res.k_sigma)):
+            assert value in ch3.SWEEPS[parameter], (variant, parameter)

@@ -57,15 +57,15 @@ EXPECTED_REAL = {
 #: Table 5.4 (stand-ins): (found segments, found classes, frame accuracy, ARI).
 EXPECTED_STANDIN = {
     ("table5_1", "error_change"): (7, 4, 0.477, 0.165),
-    ("table5_1", "error_change_listing"): (13, 4, 0.457, -0.075),
+    ("table5_1", "error_change_listing"): (12, 6, 0.47, 0.206),
     ("table5_1", "pc_composition"): (7, 7, 0.436, 0.165),
     ("table5_1", "pc_composition_listing"): (13, 13, 0.277, 0.088),
     ("table5_1", "pc_composition_proportions"): (7, 5, 0.682, 0.271),
     ("table5_1", "principal_angles"): (7, 5, 0.629, 0.337),
     ("table5_3", "error_change"): (11, 4, 0.523, 0.145),
-    ("table5_3", "error_change_listing"): (21, 5, 0.513, 0.294),
+    ("table5_3", "error_change_listing"): (24, 8, 0.533, 0.298),
     ("table5_3", "pc_composition"): (11, 11, 0.467, 0.304),
-    ("table5_3", "pc_composition_listing"): (21, 19, 0.362, 0.184),
+    ("table5_3", "pc_composition_listing"): (21, 21, 0.297, 0.157),
     ("table5_3", "pc_composition_proportions"): (11, 8, 0.764, 0.642),
     ("table5_3", "principal_angles"): (11, 7, 0.72, 0.516),
 }
@@ -186,3 +186,89 @@ def test_tables_shapes():
     assert t53.loc[t53["segment"].isin([4, 5, 6]), "thesis_note"].str.contains("typo").all()
     real = ch5.table_5_5_real_trials()
     assert real["trial"].tolist() == [*ch5.REAL_TRIALS, "mean"]
+
+
+# ----------------------------------------------------------------------------- the listings' own parameters
+
+
+def test_error_change_listing_uses_pcasegmentation_error_parameters():
+    """pcasegmentation_error.m: the listing's PCA with tau 0.90, then ratio 1.5."""
+    for name in ("table5_1", "table5_3"):
+        result = ch5.classify(name, "error_change_listing")
+        assert result.pca.variant == "listing" and result.pca.tau == pytest.approx(0.90) and result.pca.lag == 1
+        assert result.threshold == pytest.approx(1.5)
+        # the rule written out: new behaviour iff d_j > 1.5 d_i (the first cut against d = 0)
+        previous, expected = 0.0, [1]
+        for value in result.d_at_cuts:
+            expected.append(expected[-1] + 1 if value >= 1.5 * previous else expected[-1])
+            previous = value
+        assert result.segment_classes.tolist() == expected
+
+
+def _plain_previous_only(X, pca, theta=0.5):
+    """pcasegmentation_ratio.m's rule written independently: SVD per segment, previous segment only."""
+    ends = np.append(pca.cuts, X.shape[0])
+    starts = np.insert(pca.cuts + 1, 0, 1)
+    vectors = []
+    for a, b in zip(starts, ends):
+        D = X[a - 1 : b] - X[a - 1 : b].mean(axis=0)
+        vectors.append(np.linalg.svd(D, full_matrices=False)[2].T)
+    classes = [1]
+    for j in range(1, len(starts)):
+        r = int(pca.r[j])
+        A, B = vectors[j - 1][:, :r], vectors[j][:, :r]
+        distance = np.mean(np.minimum(np.linalg.norm(A - B, axis=0), np.linalg.norm(A + B, axis=0)))
+        classes.append(classes[-1] if distance <= theta else classes[-1] + 1)
+    return classes
+
+
+@pytest.mark.parametrize("name", ["table5_1", "table5_3"])
+def test_pc_composition_listing_compares_with_the_previous_segment_only(name):
+    result = ch5.classify(name, "pc_composition_listing")
+    assert result.pca.variant == "listing" and result.pca.tau == pytest.approx(0.95)
+    assert result.metric == "euclidean" and result.threshold == pytest.approx(0.5)
+    X = ch5.standin(name).features
+    assert result.segment_classes.tolist() == _plain_previous_only(X, result.pca)
+    # a class once left never comes back
+    assert (np.diff(result.segment_classes) >= 0).all()
+
+
+def test_previous_only_can_merge_neighbours():
+    """The rule is not 'always new': with a loose threshold neighbours share a class."""
+    pca = ch5.standin_pca("table5_1", "listing")
+    loose = ch5.pc_composition_previous_only(ch5.standin("table5_1").features, pca=pca, theta=1.5)
+    assert loose.n_classes < loose.n_segments
+
+
+def test_text_rules_equal_plain_versions_on_the_standin():
+    """5.1 and 5.2 (text) as the notebook states them, rewritten here, on real-data stand-ins."""
+    result = ch5.classify("table5_3", "pc_composition")
+    D = result.distance
+    classes = [1]
+    for j in range(1, D.shape[0]):
+        i = int(np.argmin(D[j, :j]))
+        classes.append(classes[i] if D[j, i] <= 0.7 else max(classes) + 1)
+    assert result.segment_classes.tolist() == classes
+    X = ch5.standin("table5_3").features
+    A = np.linalg.svd(X[: result.ends[0]] - X[: result.ends[0]].mean(axis=0), full_matrices=False)[2].T
+    s, e = result.starts[1], result.ends[1]
+    B = np.linalg.svd(X[s - 1 : e] - X[s - 1 : e].mean(axis=0), full_matrices=False)[2].T
+    r = int(min(result.ranks[0], result.ranks[1]))
+    plain = np.mean([min(np.abs(A[:, k] - B[:, k]).sum(), np.abs(A[:, k] + B[:, k]).sum()) for k in range(r)])
+    assert D[0, 1] == pytest.approx(plain, rel=1e-9)
+    change = ch5.classify("table5_1", "error_change")
+    previous, expected = 0.0, [1]
+    for value in change.d_at_cuts:
+        expected.append(expected[-1] if value < 2 * previous else expected[-1] + 1)
+        previous = value
+    assert change.segment_classes.tolist() == expected
+
+
+def test_figure_5_1_decisions():
+    table = ch5.figure_5_1_decisions()
+    assert table.decision.iloc[0] == "new"
+    assert ((table.ratio_to_previous.iloc[1:] < 2.0) == (table.decision.iloc[1:] == "same")).all()
+    # the walk -> jump cut is within 1 s of the true join and the rule calls it "same"
+    near = table[table.within_1s_of_join]
+    assert len(near) == 1 and near.decision.iloc[0] == "same"
+    assert near.behaviour_before.iloc[0] == "walk"

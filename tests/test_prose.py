@@ -197,7 +197,7 @@ def test_a_stale_sentence_is_caught(tmp_path, monkeypatch):
     t.loc[0, "thesis_end_minus_label"] = -17  # was -18: the range 15 to 38 is unchanged
     t.loc[2, "thesis_end_minus_label"] = -37  # was -38: now the range is 15 to 37
     (tmp_path / "table3_1_pca_cuts.csv").write_text(t.to_csv(index=False))
-    for other in FIGURES.glob("table3_*.csv"):
+    for other in [*FIGURES.glob("table3_*.csv"), *FIGURES.glob("fig3_*.csv")]:
         if other.name != "table3_1_pca_cuts.csv":
             (tmp_path / other.name).write_bytes(other.read_bytes())
     monkeypatch.setattr(sys.modules[__name__], "FIGURES", tmp_path)

@@ -11,6 +11,9 @@ Outputs (``figures/``):
   label's cut, this project's cut for both variants, differences in frames.
 * ``fig3_4_sensitivity.png`` -- cuts, F1 and agreement with the thesis's printed cuts as tau, lag
   and k_sigma move (86_01, one parameter at a time, the others at the variant's values).
+* ``fig3_5_first_cut.png`` and ``fig3_5_first_cut.csv`` -- a zoom on the early first cut of
+  the trials that start with a walk (and of the Chapter 5 stand-ins, which start with 86_10's
+  first walk), and what moves it.
 * ``table3_2_scores.csv`` -- both variants on the five mirrored trials against the human labels
   (Zhou et al.), margins 0.5 s and 1 s.
 
@@ -47,9 +50,13 @@ __all__ = [
     "figure_3_4_sensitivity",
     "table_3_2_scores",
     "SWEEPS",
+    "readable_pca_cuts",
+    "joint_angle_speed",
+    "first_cut_checks",
+    "figure_3_5_first_cut",
 ]
 
-#: Thesis Table 3.1 (motion M = 86_01), as printed in the thesis (section 3.2.3; SPEC.md): segment,
+#: Thesis Table 3.1 (motion M = 86_01), as printed in the thesis (section 3.2.3): segment,
 #: start frame, end frame, the frame where the thesis's PCA cut, behaviour. These are the thesis's
 #: numbers, not outputs of this project.
 THESIS_TABLE_3_1 = (
@@ -148,7 +155,16 @@ def figure_3_2_derivative(trial: str = "86_01"):
         ax.plot(res.detections, res.derivative_at_cuts, "v", color="tab:red", markersize=6, label="test fired (cut)")
         if variant == "listing":
             finite = res.derivative[np.isfinite(res.derivative)]
-            ax.set_ylim(np.percentile(finite, 0.5) * 1.2, max(np.percentile(finite, 99.9), res.derivative_at_cuts.max(initial=0)) * 1.1)
+            low, high = np.percentile(finite, 0.5) * 1.2, max(np.percentile(finite, 99.9), res.derivative_at_cuts.max(initial=0)) * 1.1
+            ax.set_ylim(low, high)
+            outside = int(((finite < low) | (finite > high)).sum())
+            ax.text(
+                0.995, 0.97,
+                f"y axis clipped to [{low:.0f}, {high:.0f}]: {outside} of {finite.size} values of d lie outside "
+                f"(range {finite.min():.0f} to {finite.max():.0f}); every cut is inside",
+                transform=ax.transAxes, ha="right", va="top", fontsize=7.5,
+                bbox={"facecolor": "white", "edgecolor": "0.6", "alpha": 0.9},
+            )
         ax.set_ylabel("d_i (deg$^2$)")
         ax.set_title(f"{trial}, {variant} variant (lag {res.lag}, k_sigma {res.k_sigma:g}, statistics "
                      f"{'include' if res.include_current else 'exclude'} the frame tested)", fontsize=9)
@@ -255,40 +271,70 @@ def sensitivity(trial: str = "86_01") -> pd.DataFrame:
 
 @output("fig3_4_sensitivity.png")
 def figure_3_4_sensitivity(trial: str = "86_01"):
-    """Cuts (top), F1 at 1 s (middle) and thesis cuts reproduced (bottom) against tau, lag, k_sigma."""
+    """Cuts (top), F1 (middle) and thesis cuts reproduced (bottom) against tau, lag and k_sigma.
+
+    The x axes are categorical (the grid values of :data:`SWEEPS`, evenly spaced, one grey or white
+    band per value, nothing drawn between values); the band of each variant's default value is
+    tinted in the variant's colour.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     table = sensitivity(trial)
     labels = load_labels(trial)
     thesis_cuts = [r[3] for r in THESIS_TABLE_3_1[:-1]]
-    fig = new_figure(12, 8.5)
+    fig = new_figure(12, 9)
     axes = fig.subplots(3, 3, sharey="row")
-    styles = {"text": ("tab:blue", "o", -0.12), "listing": ("tab:red", "s", 0.12)}
+    styles = {"text": ("tab:blue", "o", -0.18), "listing": ("tab:red", "s", 0.18)}
+    defaults = {v: {"tau": run(trial, v).tau, "lag": run(trial, v).lag, "k_sigma": run(trial, v).k_sigma} for v in VARIANTS}
     for col, parameter in enumerate(SWEEPS):
         values = list(SWEEPS[parameter])
         x = np.arange(len(values))
+        for row in range(3):
+            ax = axes[row, col]
+            for xi in x[:-1]:
+                ax.axvline(xi + 0.5, color="0.75", linewidth=0.8, zorder=0)
+            for variant in VARIANTS:
+                position = values.index(defaults[variant][parameter])
+                ax.axvspan(position - 0.5, position + 0.5, color=styles[variant][0], alpha=0.09, zorder=0, linewidth=0)
+            ax.set_xlim(-0.5, len(values) - 0.5)
+            ax.tick_params(axis="x", length=0)
         for variant in VARIANTS:
             colour, marker, dx = styles[variant]
             part = table[(table.variant == variant) & (table.parameter == parameter)]
             for xi, cuts in zip(x, part.cuts):
                 c = [int(v) for v in cuts.split()] if cuts else []
                 axes[0, col].plot([xi + dx] * len(c), c, marker, color=colour, markersize=3.5, linestyle="none")
-            axes[1, col].plot(x, part["f1@1s"], marker + "-", color=colour, label=variant)
-            axes[1, col].plot(x, part["f1@0.5s"], marker + ":", color=colour, alpha=0.6)
-            axes[2, col].plot(x + dx, part.thesis_matched, marker, color=colour, linestyle="none", label=variant)
+            axes[1, col].plot(x + dx, part["f1@1s"], marker, color=colour, linestyle="none", markersize=7)
+            axes[1, col].plot(x + dx, part["f1@0.5s"], marker, color=colour, linestyle="none", markersize=7, markerfacecolor="white")
+            axes[2, col].plot(x + dx, part.thesis_matched, marker, color=colour, linestyle="none", markersize=7)
         for c in labels.cuts:
             axes[0, col].axhline(c, color="black", linestyle=":", linewidth=0.8)
         for c in thesis_cuts:
             axes[0, col].axhline(c, color="tab:green", linestyle="-", linewidth=0.6, alpha=0.6)
+        ticks = []
+        for v in values:
+            marks = [name for name in VARIANTS if defaults[name][parameter] == v]
+            ticks.append(f"{v:g}" + ("\n(" + ("both" if len(marks) == 2 else marks[0]) + ")" if marks else ""))
         for row in range(3):
-            axes[row, col].set_xticks(x, [f"{v:g}" for v in values])
-        axes[2, col].set_xlabel(parameter)
+            axes[row, col].set_xticks(x, ticks if row == 2 else [f"{v:g}" for v in values], fontsize=8)
+        axes[2, col].set_xlabel(parameter, fontsize=10)
     axes[0, 0].set_ylabel("frame of cut\n(dotted: human label; green: thesis)")
-    axes[1, 0].set_ylabel("cut F1 vs human label\n(solid 1 s, dotted 0.5 s)")
+    axes[1, 0].set_ylabel("cut F1 vs human label\n(filled 1 s, hollow 0.5 s)")
     axes[2, 0].set_ylabel(f"thesis cuts within\n{THESIS_MATCH_FRAMES} frames (of 6)")
-    axes[1, 0].set_ylim(-0.02, 1.02)
-    axes[2, 0].set_ylim(-0.3, 6.3)
-    axes[1, 0].legend(fontsize=8, loc="upper left")
-    fig.suptitle(f"{trial}: sensitivity of the PCA cuts (blue circles: text variant, red squares: listing variant; "
-                 "one parameter moved, the others at the variant's values)", fontsize=9)
+    axes[1, 0].set_ylim(-0.04, 1.04)
+    axes[2, 0].set_ylim(-0.4, 6.4)
+    handles = [
+        Line2D([], [], marker="o", color="tab:blue", linestyle="none", label="text variant"),
+        Line2D([], [], marker="s", color="tab:red", linestyle="none", label="listing variant"),
+        Patch(color="tab:blue", alpha=0.2, label="text default"),
+        Patch(color="tab:red", alpha=0.2, label="listing default"),
+        Line2D([], [], marker="o", color="0.3", markerfacecolor="white", linestyle="none", label="hollow: F1 at 0.5 s"),
+    ]
+    fig.legend(handles=handles, loc="outside lower center", ncol=5, fontsize=8, frameon=False)
+    fig.suptitle(f"{trial}: sensitivity of the PCA cuts (one parameter moved, the others at the variant's defaults; "
+                 "x axes: the grid values as categories, evenly spaced, not to scale; (text), (listing): default)",
+                 fontsize=9)
     return fig
 
 
@@ -314,3 +360,133 @@ def table_3_2_scores() -> pd.DataFrame:
             row["covering"] = round(report.covering, 4)
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+
+# ----------------------------------------------------------------------------- teaching pieces
+
+
+def readable_pca_cuts(X: np.ndarray, window: int = 240, tau: float = 0.9, lag: int = 60, k_sigma: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
+    """The text variant of :func:`~mocaplib.segmentation.pca.segment_pca` in a few plain lines.
+
+    A teaching version (tested equal to the library on real trials): returns ``(cuts, e)``,
+    1-based cuts (last frame of each segment) and the projection error of every frame (NaN
+    where undefined). ``sigma_j^2`` of the centred frames ``s..i`` are the eigenvalues of their
+    scatter matrix, kept by running sums (shifted by the segment's first frame for accuracy).
+    """
+    X = np.asarray(X, dtype=float)
+    n, q = X.shape
+    e, d = np.full(n, np.nan), np.full(n, np.nan)
+    cuts, s = [], 0
+    while s + window <= n:
+        W = X[s : s + window] - X[s : s + window].mean(0)
+        share = np.cumsum(np.linalg.svd(W, compute_uv=False) ** 2)
+        r = int(np.argmax(share / share[-1] > tau)) + 1           # smallest r with xi_r > tau
+        S1, S2, found = np.zeros(q), np.zeros((q, q)), None
+        for i in range(s, n):
+            y = X[i] - X[s]
+            S1, S2 = S1 + y, S2 + np.outer(y, y)
+            if i < s + window - 1:
+                continue                                        # e is defined from the window's end on
+            C = S2 - np.outer(S1, S1) / (i - s + 1)             # scatter of the centred frames s..i
+            e[i] = np.linalg.eigvalsh(C)[: q - r].sum()         # sum of the discarded sigma_j^2
+            first = s + window - 1 + lag                        # first frame with d_i = e_i - e_(i-lag)
+            if i >= first:
+                d[i] = e[i] - e[i - lag]
+            if i >= first + max(lag, 2):                        # statistics of the earlier d of the segment
+                history = d[first:i]
+                if d[i] - history.mean() > k_sigma * history.std(ddof=1):
+                    found = i
+                    break
+        if found is None:
+            break
+        cuts.append(found)                                      # 0-based detection j = 1-based cut j
+        s = found                                               # restart at the detection frame
+    return np.array(cuts, dtype=int), e
+
+
+def joint_angle_speed(X: np.ndarray, smooth: int = 60) -> np.ndarray:
+    """Mean absolute change of the joint angles per frame (degrees), averaged over ``smooth`` frames."""
+    X = np.asarray(X, dtype=float)
+    speed = np.abs(np.diff(X, axis=0)).mean(axis=1)
+    speed = np.append(speed[:1], speed)
+    return np.convolve(speed, np.ones(smooth) / smooth, mode="same")
+
+
+@output("fig3_5_first_cut.csv")
+def first_cut_checks(trials: tuple[str, ...] = ("86_01", "86_09", "86_10")) -> pd.DataFrame:
+    """The first text-variant cut of trials that start with a walk, and what moves it.
+
+    Columns: trial, human label's first cut, first detection (defaults), d and the threshold at
+    it, the first frame tested, the joint-angle speed (deg/frame, 60-frame mean) at frames 120
+    and 450, and the first detection with ``min_history`` = 240 (statistics over two seconds
+    instead of a half) and with the search started at frame 241 (after the subject is up to speed).
+    """
+    rows = []
+    for trial in trials:
+        X = _features(trial)
+        res = run(trial, "text")
+        j = int(res.detections[0])
+        speed = joint_angle_speed(X)
+        rows.append(
+            {
+                "trial": trial,
+                "label_first_cut": int(load_labels(trial).cuts[0]),
+                "first_detection": j,
+                "d_at_detection": round(float(res.derivative[j - 1]), 1),
+                "threshold_at_detection": round(float(res.threshold[j - 1]), 1),
+                "first_frame_tested": int(np.flatnonzero(np.isfinite(res.threshold))[0]) + 1,
+                "speed_frame_120": round(float(speed[119]), 2),
+                "speed_frame_450": round(float(speed[449]), 2),
+                "first_detection_min_history_240": int(segment_pca(X, min_history=240).detections[0]),
+                "first_detection_start_241": int(segment_pca(X[240:]).detections[0]) + 240,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+@output("fig3_5_first_cut.png")
+def figure_3_5_first_cut(trials: tuple[str, ...] = ("86_01", "86_10")):
+    """Zoom on the first 800 frames: why every run cuts early inside the first walk.
+
+    Top: ``d_i`` and the threshold it is tested against (text variant), the frames the statistics
+    cover shaded; bottom: the joint-angle speed. 86_10's first 1,899 frames are also the first
+    segment of both Chapter 5 stand-ins.
+    """
+    fig = new_figure(12, 5.6)
+    axes = fig.subplots(2, len(trials), sharex=True, squeeze=False)
+    last = 700
+    for col, trial in enumerate(trials):
+        X = _features(trial)
+        res = run(trial, "text")
+        frames = np.arange(1, last + 1)
+        j = int(res.detections[0])
+        first_d = res.window + res.lag
+        ax = axes[0, col]
+        ax.axvspan(first_d, j - 1, color="tab:orange", alpha=0.12, label="frames in the statistics of the test at the cut")
+        ax.plot(frames, res.derivative[:last], color="tab:blue", linewidth=1.0, label=f"d_i = e_i - e_(i-{res.lag})")
+        ax.plot(frames, res.threshold[:last], color="tab:orange", linewidth=1.2, label=f"mean + {res.k_sigma:g} std of the earlier d")
+        ax.plot([j], [res.derivative[j - 1]], "v", color="tab:red", markersize=8, label=f"first cut (test fires at {j})")
+        ax.axvline(res.window, color="0.4", linestyle="--", linewidth=0.8)
+        ax.text(res.window, 0.02, " end of the\n 240-frame window", transform=ax.get_xaxis_transform(), fontsize=7, va="bottom")
+        label_cut = int(load_labels(trial).cuts[0])
+        if label_cut <= last:
+            ax.axvline(label_cut, color="black", linestyle=":", linewidth=1.0, label="human label cut")
+        shown = np.concatenate([res.derivative[first_d - 1 : j + 20], res.threshold[first_d - 1 : j]])
+        shown = shown[np.isfinite(shown)]
+        span = shown.max() - shown.min()
+        ax.set_ylim(shown.min() - 0.15 * span, shown.max() + 0.6 * span)
+        ax.set_title(f"{trial}: d at the cut {res.derivative[j - 1]:.0f}, threshold {res.threshold[j - 1]:.0f} "
+                     f"(y zoomed on the first segment)", fontsize=9)
+        ax.set_ylabel("d_i (deg$^2$)")
+        ax.legend(fontsize=7, loc="upper left")
+        speed = joint_angle_speed(X)[:last]
+        axes[1, col].plot(frames, speed, color="tab:green", linewidth=1.0)
+        axes[1, col].axvline(j, color="tab:red", linewidth=1.0)
+        axes[1, col].axvline(res.window, color="0.4", linestyle="--", linewidth=0.8)
+        axes[1, col].set_ylabel("joint-angle speed\n(deg/frame, 60-frame mean)")
+        axes[1, col].set_xlabel("frame (120 fps)")
+        axes[1, col].set_xlim(1, last)
+    fig.suptitle("The early first cut: the first walk speeds up after the window that fixed r, and the test's "
+                 "statistics hold less than a second of d", fontsize=9)
+    return fig

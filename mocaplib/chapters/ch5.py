@@ -5,6 +5,7 @@ Outputs (``figures/``):
 * ``fig5_1_error_derivative.png`` -- Figure 5.1: ``d_i`` (text PCA) over a sequence of two
   behaviour types (the first four segments of the Table 5.1 stand-in: walk, walk, jump, jump),
   with the cuts and the 5.1 decision at each.
+* ``fig5_1_decisions.csv`` -- the cuts of Figure 5.1, what lies on each side, and the 5.1 decision.
 * ``table5_1_5_2_error_change.csv`` -- Tables 5.1 and 5.2 side by side: the thesis's numbers and
   the stand-in's ground truth and 5.1 result (text: ratio 2).
 * ``fig5_2_distance_matrix.png`` -- Figure 5.2: segment-to-segment distances on the Table 5.3
@@ -18,7 +19,8 @@ Outputs (``figures/``):
   loadings) and principal angles on 86_01, 86_09, 86_10, 86_11, 86_14 against the human labels,
   next to published ACA/HACA/Vogele.
 
-Thesis numbers are constants below, each citing its table; published accuracies cite SPEC.md.
+Thesis numbers are constants below, each citing its table; published accuracies cite the papers
+that report them.
 """
 
 from __future__ import annotations
@@ -55,6 +57,8 @@ __all__ = [
     "repeats_recognised",
     "matched_colours",
     "figure_5_1_error_derivative",
+    "figure_5_1_decisions",
+    "pc_composition_previous_only",
     "table_5_1_5_2_error_change",
     "figure_5_2_distance_matrix",
     "table_5_3_pc_composition",
@@ -119,8 +123,8 @@ _TABLE_5_3_NOTES = {
     11: "starts at 9871, row 10 ends at 9780 (frames 9781-9870 in no row)",
 }
 
-#: Published per-trial frame accuracies (SPEC.md, "Ground truth and evaluation": computed with
-#: the code of Krueger et al., IEEE TMM 2017, on 30 fps labels). ACA/HACA: Zhou, De la Torre,
+#: Published per-trial frame accuracies (as reported with the evaluation code of Krueger et al.,
+#: "Efficient unsupervised temporal segmentation of motion data", IEEE TMM 2017, on 30 fps labels). ACA/HACA: Zhou, De la Torre,
 #: Hodgins, TPAMI 2013 (told the number of behaviours); Vogele et al.: Vogele, Krueger, Klein,
 #: "Efficient unsupervised temporal segmentation of human motion", SCA 2014.
 PUBLISHED_FRAME_ACCURACY = {
@@ -132,16 +136,101 @@ PUBLISHED_FRAME_ACCURACY = {
 #: The mirrored labelled trials scored in Table 5.5.
 REAL_TRIALS = ("86_01", "86_09", "86_10", "86_11", "86_14")
 
-#: Methods of the tables: name -> (function, variant). "text" = the thesis's defaults;
-#: ``pc_composition_proportions`` = 5.2 with ``metric="proportions"`` (squared loadings; an
-#: alternative reading of the text's "proportion coefficients", not its default here).
+#: Parameters of Appendix C's ``pcasegmentation_error.m``: its PCA calls ``pcasvd(..., 0.90)``
+#: (tau 0.90, where ``pcasegmentation.m`` and ``pcasegmentation_ratio.m`` use 0.95), then marks a
+#: new behaviour at cut i if ``d(cuts(i)) > 1.5 d(cuts(i-1))``.
+ERROR_LISTING_TAU = 0.90
+ERROR_LISTING_RATIO = 1.5
+#: Parameters of Appendix C's ``pcasegmentation_ratio.m``: mean Euclidean distance between
+#: corresponding principal vectors (``sum(diag(pdist2(...)))/r``), new behaviour if ``> 0.5``.
+RATIO_LISTING_THETA = 0.5
+
+
+def pc_composition_previous_only(
+    X: np.ndarray,
+    *,
+    pca: PCASegmentation,
+    theta: float = RATIO_LISTING_THETA,
+    metric: str = "euclidean",
+) -> ClassificationSegmentation:
+    """5.2 as Appendix C's ``pcasegmentation_ratio.m`` runs it: each segment against the previous one only.
+
+    Segment ``m`` (``m >= 2``) is compared with segment ``m - 1`` on the first ``r_m``
+    principal vectors of both (``r_m``: the later segment's r, as the listing slices both ``U``
+    matrices with the current ``r``), by the mean Euclidean distance between corresponding
+    vectors; it keeps segment ``m - 1``'s class if the distance is at most ``theta``, else it
+    opens a new class. A class, once left, never comes back (like 5.1).
+
+    Where this departs from the printed listing (documented in the Chapter 5 notebook too): the
+    listing takes its decision at the cut that *closes* segment ``m`` and records that cut; here
+    the decision belongs to the boundary between ``m - 1`` and ``m``, and the final segment
+    (closed by no cut, so never compared in the listing) is compared as well; vectors are
+    compared up to sign (the listing's signs are those of an unprinted helper); segments are the
+    PCA result's segments (the listing's include their detection frame, one frame of overlap);
+    the features are the 56 joint angles (the listing's per-frame calls read columns ``7:72``).
+
+    Parameters
+    ----------
+    X
+        ``(n_frames, n_features)`` frames.
+    pca
+        The ``segment_pca`` result whose segments are classified (keyword only).
+    theta
+        Threshold on the distance (default 0.5, the listing's).
+    metric
+        ``"euclidean"`` (default, the listing's) or ``"l1"`` / ``"proportions"``.
+
+    Returns
+    -------
+    ClassificationSegmentation
+        ``distance[i, j]`` (``i < j``) is the distance on the first ``r_j`` vectors; only the
+        entries next to the diagonal enter the decision.
+    """
+    from ..segmentation.classification import loading_distance, segment_bases, segment_bounds
+
+    X = np.asarray(X, dtype=float)
+    starts, ends = segment_bounds(pca.cuts, X.shape[0])
+    own_r = np.asarray(pca.r, dtype=int)
+    bases = segment_bases(X, starts, ends, np.full(starts.size, int(own_r.max())))
+    ranks = np.minimum(own_r, [b.shape[1] for b in bases])
+    m = starts.size
+    D = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1, m):
+            D[i, j] = D[j, i] = loading_distance(bases[i][:, : ranks[j]], bases[j][:, : ranks[j]], metric)  # type: ignore[arg-type]
+    classes = np.ones(m, dtype=int)
+    for j in range(1, m):
+        classes[j] = classes[j - 1] if D[j - 1, j] <= theta else classes[j - 1] + 1
+    cuts = ends[:-1].copy()
+    return ClassificationSegmentation(
+        method="pc_composition",
+        variant="listing",
+        cuts=cuts,
+        starts=starts,
+        ends=ends,
+        segment_classes=classes,
+        frame_classes=np.repeat(classes, ends - starts + 1),
+        distance=D,
+        threshold=float(theta),
+        metric=metric,
+        ranks=ranks.astype(int),
+        d_at_cuts=np.asarray(pca.derivative, dtype=float)[cuts],
+        pca=pca,
+    )
+
+
+#: Methods of the tables: name -> (function, PCA variant, PCA tau or None for the variant's).
+#: ``error_change_listing`` and ``pc_composition_listing`` follow ``pcasegmentation_error.m``
+#: (tau 0.90, ratio 1.5) and ``pcasegmentation_ratio.m`` (previous segment only, Euclidean,
+#: 0.5); ``pc_composition_proportions`` = 5.2 with ``metric="proportions"`` (squared loadings;
+#: an alternative reading of the text's "proportion coefficients", not its default here).
 METHODS = {
-    "error_change": (segment_error_change, "text"),
-    "error_change_listing": (segment_error_change, "listing"),
-    "pc_composition": (segment_pc_composition, "text"),
-    "pc_composition_listing": (segment_pc_composition, "listing"),
-    "pc_composition_proportions": (functools.partial(segment_pc_composition, metric="proportions"), "text"),
-    "principal_angles": (segment_principal_angles, "text"),
+    "error_change": (segment_error_change, "text", None),
+    "error_change_listing": (functools.partial(segment_error_change, ratio=ERROR_LISTING_RATIO), "listing", ERROR_LISTING_TAU),
+    "pc_composition": (segment_pc_composition, "text", None),
+    "pc_composition_listing": (pc_composition_previous_only, "listing", None),
+    "pc_composition_proportions": (functools.partial(segment_pc_composition, metric="proportions"), "text", None),
+    "principal_angles": (segment_principal_angles, "text", None),
 }
 
 #: Methods scored on the real trials: the thesis's two (text defaults), 5.2 read with squared
@@ -172,16 +261,19 @@ def _features(source: str) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=None)
-def standin_pca(source: str, variant: str = "text") -> PCASegmentation:
-    """PCA segmentation (Chapter 3) of a stand-in or a real trial."""
-    return segment_pca(_features(source), variant=variant)
+def standin_pca(source: str, variant: str = "text", tau: float | None = None) -> PCASegmentation:
+    """PCA segmentation (Chapter 3) of a stand-in or a real trial (``tau``: the variant's if None)."""
+    return segment_pca(_features(source), variant=variant, tau=tau)
 
 
 @functools.lru_cache(maxsize=None)
 def classify(source: str, method: str) -> ClassificationSegmentation:
     """One of :data:`METHODS` on a stand-in name or a trial id (cached)."""
-    function, variant = METHODS[method]
-    return function(_features(source), variant=variant, pca=standin_pca(source, variant))
+    function, variant, tau = METHODS[method]
+    pca = standin_pca(source, variant, tau)
+    if function is pc_composition_previous_only:
+        return function(_features(source), pca=pca)
+    return function(_features(source), variant=variant, pca=pca)
 
 
 def _truth(source: str) -> np.ndarray:
@@ -275,6 +367,40 @@ def figure_5_1_error_derivative():
     return fig
 
 
+@output("fig5_1_decisions.csv")
+def figure_5_1_decisions() -> pd.DataFrame:
+    """The cuts of Figure 5.1 and the 5.1 decision at each (text: same if ``d_j < 2 d_i``).
+
+    Columns: cut number, detection frame (where the test fired), the true behaviour of the frames
+    before and after it (and whether it is within 1 s = 120 frames of a true join), ``d`` at the
+    cut, ``d / d_previous`` (empty for the first cut, which the rule always calls new), the
+    decision, and the class of the segment the cut opens.
+    """
+    st = standin("fig5_1")
+    result = classify("fig5_1", "error_change")
+    behaviour = np.repeat(np.array(st.behaviours, dtype=object), st.ends - st.starts + 1)
+    rows = []
+    previous = 0.0
+    for k, (cut, value) in enumerate(zip(result.cuts, result.d_at_cuts)):
+        join = _nearest(st.cuts, int(cut))
+        rows.append(
+            {
+                "cut": k + 1,
+                "detection_frame": int(cut) + 1,
+                "behaviour_before": behaviour[int(cut) - 1],
+                "behaviour_after": behaviour[int(cut)],
+                "nearest_true_join": join,
+                "within_1s_of_join": bool(join is not None and abs(int(cut) - join) <= F1_MARGIN),
+                "d_at_cut": round(float(value), 1),
+                "ratio_to_previous": round(float(value / previous), 3) if k else None,
+                "decision": "new" if result.segment_classes[k + 1] != result.segment_classes[k] else "same",
+                "class_opened": int(result.segment_classes[k + 1]),
+            }
+        )
+        previous = float(value)
+    return pd.DataFrame(rows)
+
+
 # ----------------------------------------------------------------------------- Tables 5.1/5.2
 
 
@@ -310,7 +436,7 @@ def table_5_1_5_2_error_change() -> pd.DataFrame:
 # ----------------------------------------------------------------------------- Figure 5.2
 
 
-def _distance_panel(fig, ax, result: ClassificationSegmentation, truth: np.ndarray, title: str, label: str) -> None:
+def _distance_panel(fig, ax, result: ClassificationSegmentation, truth: np.ndarray, names: dict[int, str], title: str, label: str) -> None:
     D = result.distance
     image = ax.imshow(D, cmap="viridis", interpolation="nearest")
     m = D.shape[0]
@@ -318,14 +444,13 @@ def _distance_panel(fig, ax, result: ClassificationSegmentation, truth: np.ndarr
     for i in range(m):
         for j in range(m):
             if i != j and D[i, j] <= result.threshold:
-                ax.plot(j, i, "o", color="white", markersize=3)
-        ax.text(i, i, str(int(result.segment_classes[i])), ha="center", va="center", color="red", fontsize=7, fontweight="bold")
-    ticks = [f"{k + 1} (t{t})" for k, t in enumerate(true_major)]
-    ax.set_xticks(range(m), [str(k + 1) for k in range(m)], fontsize=6)
-    ax.set_yticks(range(m), ticks, fontsize=6)
-    ax.set_xlabel("found segment", fontsize=8)
-    ax.set_ylabel("found segment (t = majority true class)", fontsize=8)
-    ax.set_title(title, fontsize=8)
+                ax.plot(j, i, "o", color="white", markeredgecolor="black", markersize=5)
+    ticks = [f"{k + 1}: {names.get(t, t)} -> class {int(c)}" for k, (t, c) in enumerate(zip(true_major, result.segment_classes))]
+    ax.set_xticks(range(m), [str(k + 1) for k in range(m)], fontsize=8)
+    ax.set_yticks(range(m), ticks, fontsize=8)
+    ax.set_xlabel("found segment", fontsize=9)
+    ax.set_ylabel("found segment: majority true behaviour -> found class", fontsize=9)
+    ax.set_title(title, fontsize=9)
     fig.colorbar(image, ax=ax, shrink=0.8, label=label)
 
 
@@ -333,16 +458,19 @@ def _distance_panel(fig, ax, result: ClassificationSegmentation, truth: np.ndarr
 def figure_5_2_distance_matrix():
     """Figure 5.2: distances between the PCA segments of the Table 5.3 stand-in, classes marked.
 
-    Red numbers on the diagonal: found class; white dots: pairs within the threshold.
+    Row labels: segment number, the true behaviour (class number of the stand-in recipe) most of
+    its frames belong to, and the class the method gives it; white dots: pairs within the threshold.
     """
-    truth = standin("table5_3").frame_classes
-    fig = new_figure(12, 5.6)
+    st = standin("table5_3")
+    truth = st.frame_classes
+    names = {int(c): f"{n} (true {int(c)})" for c, n in zip(st.classes, st.behaviours)}
+    fig = new_figure(14, 5.8)
     axes = fig.subplots(1, 2)
     pc = classify("table5_3", "pc_composition")
     pa = classify("table5_3", "principal_angles")
-    _distance_panel(fig, axes[0], pc, truth, f"5.2 (text): mean L1 between loadings, up to sign; theta = {pc.threshold:g}", "distance")
-    _distance_panel(fig, axes[1], pa, truth, f"principal angles (not in the thesis): RMS sine; theta = {pa.threshold:g}", "distance")
-    fig.suptitle("Figure 5.2 stand-in: segment-to-segment distances on the Table 5.3 stand-in (text PCA segments)", fontsize=9)
+    _distance_panel(fig, axes[0], pc, truth, names, f"5.2 (text): mean L1 between loadings, up to sign; theta = {pc.threshold:g}", "distance")
+    _distance_panel(fig, axes[1], pa, truth, names, f"principal angles (not in the thesis): RMS sine; theta = {pa.threshold:g}", "distance")
+    fig.suptitle("Figure 5.2 stand-in: segment-to-segment distances on the Table 5.3 stand-in (text PCA segments; white dots: within theta)", fontsize=9)
     return fig
 
 
@@ -383,6 +511,11 @@ def table_5_3_pc_composition() -> pd.DataFrame:
 
 # ----------------------------------------------------------------------------- frame strips
 
+#: Fill of found classes without a Hungarian partner: greys far apart in lightness; the strips
+#: also hatch them and write every run's class number, so two unmatched classes never look alike.
+UNMATCHED_GREYS = ("#d9d9d9", "#737373", "#b0b0b0", "#404040", "#f0f0f0", "#8f8f8f")
+_HATCHES = ("//", "..", "\\\\", "xx", "--", "++")
+
 
 def matched_colours(truth: np.ndarray, found: np.ndarray) -> dict[int, str]:
     """A colour per found class: the colour of its true class after one-to-one (Hungarian)
@@ -399,10 +532,9 @@ def matched_colours(truth: np.ndarray, found: np.ndarray) -> dict[int, str]:
     colours: dict[int, str] = {}
     for r, c in zip(rows, cols):
         colours[int(fu[c])] = matplotlib.colors.to_hex(palette[(int(tu[r]) - 1) % len(palette)])
-    greys = ("#bdbdbd", "#8c8c8c", "#d9d9d9", "#636363", "#a6a6a6", "#e8e8e8")
     unmatched = [int(f) for f in fu if int(f) not in colours]
     for k, f in enumerate(unmatched):
-        colours[f] = greys[k % len(greys)]
+        colours[f] = UNMATCHED_GREYS[k % len(UNMATCHED_GREYS)]
     return colours
 
 
@@ -430,8 +562,16 @@ def figure_5_3_standin_classes():
             found = classify(name, m).frame_classes
             rows.append((m, found, matched_colours(truth, found)))
         for y, (label, classes, colours) in enumerate(rows):
-            rgb = np.array([matplotlib.colors.to_rgb(colours[int(c)]) for c in classes])
-            ax.imshow(rgb[None, :, :], aspect="auto", extent=(0.5, st.n_frames + 0.5, y + 0.4, y - 0.4), interpolation="nearest")
+            unmatched = [c for c, colour in colours.items() if colour in UNMATCHED_GREYS]
+            change = np.flatnonzero(np.diff(classes)) + 1
+            for a, b in zip(np.insert(change, 0, 0), np.append(change, classes.size)):
+                c = int(classes[a])
+                hatch = _HATCHES[unmatched.index(c) % len(_HATCHES)] if c in unmatched else None
+                ax.barh(y, b - a, left=a + 0.5, height=0.8, color=colours[c], hatch=hatch, edgecolor="white" if hatch is None else "black",
+                        linewidth=0.0 if hatch is None else 0.3)
+                if b - a > 0.02 * st.n_frames:
+                    ax.text(a + 0.5 + (b - a) / 2, y, str(c), ha="center", va="center", fontsize=7,
+                            bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85})
         for c in st.cuts:
             ax.axvline(c + 0.5, color="black", linewidth=0.6, linestyle="--")
         ax.set_ylim(len(rows) - 0.5, -0.5)
@@ -439,12 +579,10 @@ def figure_5_3_standin_classes():
         ax.set_xlim(0.5, st.n_frames + 0.5)
         ax.tick_params(axis="x", labelsize=7)
         classes_text = ", ".join(f"{c}={b}" for c, b in dict(zip(st.classes.tolist(), st.behaviours)).items())
-        ax.set_title(
-            f"{name} stand-in ({classes_text}); found classes coloured by their Hungarian match, "
-            "grey = unmatched; dashed: true joins",
-            fontsize=8,
-        )
+        ax.set_title(f"{name} stand-in (true classes: {classes_text})", fontsize=8)
     axes[-1].set_xlabel("frame", fontsize=8)
+    fig.suptitle("Found classes coloured by their Hungarian match to a true class; grey + hatched: found classes without a "
+                 "partner; numbers: the class of each run; dashed: true joins", fontsize=8)
     return fig
 
 
@@ -471,7 +609,7 @@ def table_5_4_standin_scores() -> pd.DataFrame:
     rows = []
     for name in ("table5_1", "table5_3"):
         st = standin(name)
-        for method, (_, variant) in METHODS.items():
+        for method, (_, variant, _tau) in METHODS.items():
             result = classify(name, method)
             recognised, total = repeats_recognised(st, result.frame_classes)
             rows.append(
@@ -495,7 +633,7 @@ def table_5_5_real_trials() -> pd.DataFrame:
     on five CMU 86 trials vs human labels.
 
     Frame accuracy after one-to-one Hungarian matching and ARI against Zhou et al.'s labels at
-    120 fps, beside the published frame accuracies (SPEC.md; 30 fps labels, ACA/HACA told the
+    120 fps, beside the published frame accuracies (Krueger et al. 2017; 30 fps labels, ACA/HACA told the
     number of behaviours). The last row is the mean over the trials.
     """
     rows = []
