@@ -14,13 +14,15 @@ A panel's output changes whenever a control moves, so a notebook cell showing on
 ``volatile``; :func:`pca_static` and :func:`gmm_static` draw the same figure and compute the same
 scores for given values (deterministically), for the cell after it.
 
-Speed. The PCA panel segments the whole trial (the fast path: well under a second for 86_01).
-The GMM panel fits the mixture to every ``step``-th frame (default ``step = 4``, i.e. 30 fps:
-1,145 frames of 86_01) so that a redraw with the default diagonal covariance takes a fraction of
-a second; each frame then gets the component of the used frame at or before it, so cuts fall on
-multiples of ``step``. ``step = 1`` uses every frame (as Chapter 4 does); a full covariance with
-``step = 1`` takes several seconds per redraw on two cores. Both compute with one BLAS thread
-(``threadpoolctl``): on a small shared machine that is faster than several threads competing.
+Speed. The PCA panel segments the whole trial (the fast path). The GMM panel fits the mixture
+to every ``step``-th frame (default ``step = 4``, i.e. 30 fps: 1,145 frames of 86_01); each frame
+then gets the component of the used frame at or before it, so cuts fall on multiples of
+``step``; ``step = 1`` uses every frame, as Chapter 4 does. Both panels compute with one BLAS
+thread (``threadpoolctl``): on a small shared machine that is faster than several threads
+competing. Measured on the 2-core test machine while it was shared with other jobs (load
+average about 12): one redraw of either panel took 1.5-2.5 s with the defaults, of which
+drawing the figure took about 1 s; fitting all 4,579 frames of 86_01 (``step = 1``, K = 4,
+``n_init = 1``) took 0.3 s with a diagonal and 1.6 s with a full covariance.
 """
 
 from __future__ import annotations

@@ -46,7 +46,10 @@ def pca_cuts_short(X: np.ndarray, window: int = 240, tau: float = 0.9, lag: int 
 
     Returns the cuts: 1-based last frame of every segment but the final one. Equals
     ``mocaplib.segment_pca(X, variant="text", window=window, tau=tau, lag=lag,
-    k_sigma=k_sigma).cuts`` (tested), whose docstring lists the choices the thesis leaves open.
+    k_sigma=k_sigma).cuts`` (tested on the primer's toy motions and on CMU 86_01), whose
+    docstring lists the choices the thesis leaves open. Left out here: ``segment_pca``'s
+    tolerances for frames that are equal, or lie in a subspace, up to rounding (a held pose,
+    noise-free synthetic data), where the two can differ.
     """
     X = check_frames(X, min_frames=window, min_dims=2)
     n = len(X)
