@@ -25,6 +25,7 @@ import numpy as np
 
 from .amc import CMU_FPS
 from .errors import InputError
+from .segmentation._validation import check_choice, check_flag, check_integer, check_labels, check_real
 
 __all__ = [
     "CutScore",
@@ -40,18 +41,40 @@ __all__ = [
 ]
 
 
+#: Largest frame number accepted in a cut list (a float64 holds every integer up to 2**53 exactly;
+#: larger values would be rounded, and beyond int64 they would wrap).
+MAX_FRAME = 2**53
+
+
 def _cuts(cuts: object, n_frames: int | None, name: str) -> np.ndarray:
-    arr = np.asarray(cuts if cuts is not None else [], dtype=float).ravel()
-    if arr.size and not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite frame numbers; got {arr.tolist()}")
-    if arr.size and np.any(arr != np.round(arr)):
-        raise InputError(f"{name} must be whole frame numbers; got {arr.tolist()}")
-    out = arr.astype(int)
+    try:
+        raw = np.asarray(cuts if cuts is not None else [])
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a 1-D sequence of whole frame numbers; got {cuts!r}") from None
+    if raw.ndim > 1:
+        raise InputError(f"{name} must be a 1-D sequence of frame numbers; got an array of shape {raw.shape}")
+    if raw.size and (raw.dtype == bool or not (np.issubdtype(raw.dtype, np.integer) or np.issubdtype(raw.dtype, np.floating))):
+        raise InputError(f"{name} must hold whole frame numbers (integers); got dtype {raw.dtype} ({raw.tolist()})")
+    arr = raw.astype(float).ravel() if np.issubdtype(raw.dtype, np.floating) or raw.size == 0 else raw.ravel()
+    if arr.size and np.issubdtype(arr.dtype, np.floating):
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"{name} must be finite frame numbers; got {arr.tolist()}")
+        if np.any(arr != np.round(arr)):
+            raise InputError(f"{name} must be whole frame numbers; got {arr.tolist()}")
+    if arr.size and (np.any(arr > MAX_FRAME) or np.any(arr < -MAX_FRAME)):
+        raise InputError(f"{name} must be frame numbers of at most 2**53 in magnitude; got {arr.tolist()}")
+    out = arr.astype(np.int64)
+    if out.size and out[0] < 1:
+        raise InputError(f"{name} must be frame numbers >= 1 (frames are numbered from 1); got {out.tolist()}")
     if out.size and np.any(np.diff(out) <= 0):
         raise InputError(f"{name} must be strictly increasing; got {out.tolist()}")
     if n_frames is not None and out.size and (out[0] < 1 or out[-1] >= n_frames):
         raise InputError(f"{name} must lie in 1..{n_frames - 1} (the motion's last frame is not a cut); got {out.tolist()}")
     return out
+
+
+def _n_frames(n_frames: object) -> int:
+    return check_integer(n_frames, "n_frames", minimum=1, maximum=MAX_FRAME)
 
 
 @dataclass(frozen=True)
@@ -102,8 +125,9 @@ def precision_recall(
 
 
 def _true_positives(t: np.ndarray, f: np.ndarray, margin: float, inclusive: bool, matching: str) -> int:
-    if not margin > 0:
-        raise InputError(f"margin must be > 0 frames; got {margin!r}")
+    margin = check_real(margin, "margin (frames)", minimum=0.0, strict_minimum=True)
+    inclusive = check_flag(inclusive, "inclusive")
+    check_choice(matching, "matching", ("optimal", "ruptures"))
 
     def close(a: int, b: int) -> bool:
         gap = abs(int(a) - int(b))
@@ -118,8 +142,6 @@ def _true_positives(t: np.ndarray, f: np.ndarray, margin: float, inclusive: bool
                     used.add(int(fb))
                     hit.add(int(tb))
         return len(hit)
-    if matching != "optimal":
-        raise InputError(f"matching {matching!r}; expected 'optimal' or 'ruptures'")
     # Interval matching on a line: scan both sorted lists, match the earliest compatible pair.
     i = j = tp = 0
     while i < t.size and j < f.size:
@@ -154,7 +176,9 @@ def cut_score(true_cuts: object, found_cuts: object, margin: float, *, inclusive
 def hausdorff(cuts_a: object, cuts_b: object) -> float:
     """Hausdorff distance (frames) between two cut sets, as ruptures' ``hausdorff``.
 
-    0 when both are empty, ``inf`` when exactly one is empty (ruptures raises there).
+    ``max(max_a min_b |a - b|, max_b min_a |a - b|)``; 0 when both are empty, ``inf`` when
+    exactly one is empty (ruptures raises there). Computed by sorted search
+    (``numpy.searchsorted``): O((m + k) log k) time and O(m + k) memory for m and k cuts.
     """
     a = _cuts(cuts_a, None, "cuts_a")
     b = _cuts(cuts_b, None, "cuts_b")
@@ -162,14 +186,15 @@ def hausdorff(cuts_a: object, cuts_b: object) -> float:
         return 0.0
     if a.size == 0 or b.size == 0:
         return float("inf")
-    dist = np.abs(a[:, None] - b[None, :]).astype(float)
-    return float(max(dist.min(axis=0).max(), dist.min(axis=1).max()))
+    return float(max(_farthest_nearest(a, b), _farthest_nearest(b, a)))
 
 
-def _segments(cuts: np.ndarray, n: int) -> list[tuple[int, int]]:
-    ends = np.append(cuts, n)
-    firsts = np.concatenate(([1], cuts + 1))
-    return list(zip(firsts.tolist(), ends.tolist()))
+def _farthest_nearest(a: np.ndarray, b: np.ndarray) -> int:
+    """``max over x in a of min over y in b |x - y|`` for sorted, non-empty ``b``."""
+    right = np.searchsorted(b, a)  # b[right - 1] < x <= b[right]
+    above = b[np.minimum(right, b.size - 1)]
+    below = b[np.maximum(right - 1, 0)]
+    return int(np.minimum(np.abs(above - a), np.abs(a - below)).max())
 
 
 def covering(true_cuts: object, found_cuts: object, n_frames: int) -> float:
@@ -177,26 +202,39 @@ def covering(true_cuts: object, found_cuts: object, n_frames: int) -> float:
 
     ``C = (1/n) sum_{A true} |A| max_{B found} |A & B| / |A | B|`` (Jaccard index of frame sets;
     Arbelaez et al., TPAMI 2011; as used for change points by van den Burg & Williams, 2020).
+
+    Every pair (A, B) of overlapping segments meets in exactly one segment of the common
+    refinement (the segments between the merged cuts), so the maximum is taken over those
+    ``m + k + 1`` pieces, each assigned to its A and B by sorted search: O((m + k) log(m + k))
+    time, O(m + k) memory. The sum over A is accumulated in time order.
+
+    Raises
+    ------
+    InputError
+        For ``n_frames`` not an integer >= 1, or cuts that are not strictly increasing whole
+        frame numbers in ``1..n_frames - 1``.
     """
-    n = int(n_frames)
+    n = _n_frames(n_frames)
     t = _cuts(true_cuts, n, "true_cuts")
     f = _cuts(found_cuts, n, "found_cuts")
-    found = _segments(f, n)
-    total = 0.0
-    for a0, a1 in _segments(t, n):
-        best = 0.0
-        for b0, b1 in found:
-            inter = min(a1, b1) - max(a0, b0) + 1
-            if inter > 0:
-                union = max(a1, b1) - min(a0, b0) + 1
-                best = max(best, inter / union)
-        total += (a1 - a0 + 1) * best
-    return total / n
+    t_ends, f_ends = np.append(t, n), np.append(f, n)
+    t_firsts, f_firsts = np.concatenate(([1], t + 1)), np.concatenate(([1], f + 1))
+    piece_ends = np.union1d(t_ends, f_ends)  # sorted, the last is n
+    piece_firsts = np.concatenate(([1], piece_ends[:-1] + 1))
+    ia = np.searchsorted(t_ends, piece_ends)  # the true segment holding each piece
+    ib = np.searchsorted(f_ends, piece_ends)  # the found segment holding each piece
+    inter = piece_ends - piece_firsts + 1
+    union = np.maximum(t_ends[ia], f_ends[ib]) - np.minimum(t_firsts[ia], f_firsts[ib]) + 1
+    jaccard = inter / union
+    starts = np.flatnonzero(np.r_[True, ia[1:] != ia[:-1]])  # pieces are grouped by true segment
+    best = np.maximum.reduceat(jaccard, starts)
+    weighted = (t_ends - t_firsts + 1) * best
+    return float(np.cumsum(weighted)[-1] / n)
 
 
 def cuts_to_labels(cuts: object, n_frames: int) -> np.ndarray:
     """Segment index of every frame (``n_frames`` ints; segment ``k`` after the ``k``-th cut)."""
-    n = int(n_frames)
+    n = _n_frames(n_frames)
     c = _cuts(cuts, n, "cuts")
     labels = np.zeros(n, dtype=int)
     labels[c] = 1  # frame c+1 (0-based c) starts a new segment
@@ -204,8 +242,8 @@ def cuts_to_labels(cuts: object, n_frames: int) -> np.ndarray:
 
 
 def _labels(y: object, name: str) -> np.ndarray:
-    arr = np.asarray(y)
-    if arr.ndim != 1 or arr.size == 0:
+    arr = check_labels(y, name)
+    if arr.size == 0:
         raise InputError(f"{name} must be a non-empty 1-D array of frame labels; got shape {arr.shape}")
     return arr
 
@@ -307,9 +345,32 @@ def evaluate_trial(
     margins_s
         Margins in seconds, turned into frames by ``margin_s * fps`` (0.5 s = 60 frames at
         120 fps; exclusive, see :func:`precision_recall`).
+    fps
+        Frames per second of the trial (CMU: 120).
+    source, method
+        The label source (see :func:`mocaplib.load_labels`) and a name stored in the report.
+    inclusive
+        Use ``<=`` instead of ``<`` for the margin.
+
+    Raises
+    ------
+    InputError
+        For a trial without labels in ``source`` (the message lists the trials that have
+        labels), bad cuts, labels of the wrong length, or bad ``margins_s``/``fps``.
     """
     from .labels import load_labels
 
+    fps = check_real(fps, "fps", minimum=0.0, strict_minimum=True)
+    if isinstance(margins_s, (str, bytes)) or not hasattr(margins_s, "__iter__"):
+        raise InputError(f"margins_s must be a sequence of margins in seconds; got {margins_s!r}")
+    margins_s = tuple(check_real(m, "each margin in margins_s", minimum=0.0, strict_minimum=True) for m in margins_s)
+    if not margins_s:
+        raise InputError("margins_s must hold at least one margin (seconds); got an empty sequence")
+    inclusive = check_flag(inclusive, "inclusive")
+    if not isinstance(method, str):
+        raise InputError(f"method must be a string naming the segmentation; got {method!r}")
+    if not isinstance(source, str):
+        raise InputError(f"source must be the name of a label source (a string); got {source!r}")
     labels = load_labels(trial, source=source)
     n = labels.n_frames
     t = labels.cuts

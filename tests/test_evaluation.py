@@ -154,3 +154,135 @@ def test_evaluate_trial_with_the_true_cuts_is_perfect():
 def test_evaluate_trial_rejects_cuts_outside_the_motion():
     with pytest.raises(InputError):
         evaluate_trial("86_01", [10, 4579])
+
+
+# ----------------------------------------------------------------------------- sorted-search metrics
+
+
+def _brute_hausdorff(a, b) -> float:
+    if not len(a) and not len(b):
+        return 0.0
+    if not len(a) or not len(b):
+        return float("inf")
+    dist = [[abs(int(x) - int(y)) for y in b] for x in a]
+    return float(max(max(min(row) for row in dist), max(min(dist[i][j] for i in range(len(a))) for j in range(len(b)))))
+
+
+def _brute_covering(true, found, n) -> float:
+    """The definition, literally: every pair of segments, Jaccard of frame sets."""
+
+    def segments(cuts):
+        bounds = [0, *map(int, cuts), n]
+        return [set(range(lo + 1, hi + 1)) for lo, hi in zip(bounds[:-1], bounds[1:])]
+
+    found_segments = segments(found)
+    total = 0.0
+    for A in segments(true):
+        total += len(A) * max(len(A & B) / len(A | B) for B in found_segments)
+    return total / n
+
+
+def test_hausdorff_equals_brute_force_on_random_cases():
+    rng = np.random.default_rng(4)
+    for _ in range(400):
+        n = int(rng.integers(2, 120))
+        a = _random_cuts(rng, n, int(rng.integers(0, min(n - 1, 12) + 1)))
+        b = _random_cuts(rng, n, int(rng.integers(0, min(n - 1, 12) + 1)))
+        assert hausdorff(a, b) == _brute_hausdorff(a, b)
+
+
+def test_covering_equals_brute_force_on_random_cases():
+    rng = np.random.default_rng(5)
+    for _ in range(400):
+        n = int(rng.integers(1, 80))
+        true = _random_cuts(rng, n, int(rng.integers(0, min(n - 1, 8) + 1)))
+        found = _random_cuts(rng, n, int(rng.integers(0, min(n - 1, 8) + 1)))
+        assert covering(true, found, n) == pytest.approx(_brute_covering(true, found, n), rel=1e-12)
+    assert covering([], [], 1) == 1.0
+
+
+def _loop_covering(true, found, n) -> float:
+    """Interval arithmetic over every pair, summed over true segments in time order."""
+
+    def segments(cuts):
+        bounds = [0, *map(int, cuts), n]
+        return [(lo + 1, hi) for lo, hi in zip(bounds[:-1], bounds[1:])]
+
+    total = 0.0
+    for a0, a1 in segments(true):
+        best = 0.0
+        for b0, b1 in segments(found):
+            inter = min(a1, b1) - max(a0, b0) + 1
+            if inter > 0:
+                best = max(best, inter / (max(a1, b1) - min(a0, b0) + 1))
+        total += (a1 - a0 + 1) * best
+    return total / n
+
+
+def test_covering_is_bitwise_the_sequential_sum():
+    """Same float as summing |A| * best over true segments in time order (the tables keep bytes)."""
+    rng = np.random.default_rng(6)
+    for _ in range(100):
+        n = 5000
+        true, found = _random_cuts(rng, n, 30), _random_cuts(rng, n, 45)
+        assert covering(true, found, n) == _loop_covering(true, found, n)
+
+
+def test_metrics_on_twenty_thousand_cuts():
+    """Large inputs run in bounded memory (the former pairwise matrix was 20,000 x 20,000)."""
+    n = 10**6
+    a = np.arange(1, n, 50)[:20_000]
+    b = a + 7
+    assert hausdorff(a, b) == 7.0
+    assert covering(a, b, n) == pytest.approx(_expected_shifted_covering(a, 7, n), rel=1e-12)
+
+
+def _expected_shifted_covering(cuts, shift, n) -> float:
+    # every true segment of length L overlaps its shifted twin in L - shift frames, union L + shift
+    ends = np.append(cuts, n)
+    lengths = np.diff(np.concatenate(([0], ends)))
+    first, inner, last = lengths[0], lengths[1:-1], lengths[-1]
+    score = first * first / (first + shift) + np.sum(inner * (inner - shift) / (inner + shift)) + last * (last - shift) / last
+    return float(score / n)
+
+
+# ----------------------------------------------------------------------------- typed errors
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: covering([], [], 0), "n_frames must be at least 1"),
+        (lambda: covering([], [], -5), "n_frames must be at least 1"),
+        (lambda: covering([], [], 100.5), "n_frames must be an integer"),
+        (lambda: covering([], [], True), "n_frames must be an integer"),
+        (lambda: cuts_to_labels([2], 0), "n_frames must be at least 1"),
+        (lambda: precision_recall([10], [1e19], 5), "at most 2\\*\\*53"),
+        (lambda: precision_recall([10], [10**30], 5), "frame numbers"),
+        (lambda: precision_recall([10], [True], 5), "whole frame numbers"),
+        (lambda: precision_recall([10], ["a"], 5), "whole frame numbers"),
+        (lambda: precision_recall([10], [[1, 2]], 5), "1-D"),
+        (lambda: precision_recall([10], [10], float("inf")), "margin"),
+        (lambda: precision_recall([10], [10], "5"), "margin"),
+        (lambda: precision_recall([10], [10], 5, inclusive="yes"), "inclusive"),
+        (lambda: precision_recall([10], [10], 5, matching=["optimal"]), "matching"),
+        (lambda: hausdorff([1e19], [3]), "at most 2\\*\\*53"),
+        (lambda: frame_accuracy([0, 1], [[0], [1, 2]]), "found_labels"),
+        (lambda: frame_accuracy([0.0, np.nan], [0, 1]), "NaN"),
+        (lambda: adjusted_rand([0, None], [0, 1]), "true_labels"),
+        (lambda: evaluate_trial("99_99", [10]), "it labels 86_01, 86_02"),
+        (lambda: evaluate_trial("86_01", [10], fps=0), "fps"),
+        (lambda: evaluate_trial("86_01", [10], fps=float("nan")), "fps"),
+        (lambda: evaluate_trial("86_01", [10], margins_s=()), "margins_s"),
+        (lambda: evaluate_trial("86_01", [10], margins_s=0.5), "margins_s"),
+        (lambda: evaluate_trial("86_01", [10], margins_s=(0.5, float("inf"))), "margin"),
+        (lambda: evaluate_trial("86_01", [10], found_labels=[0, 1]), "frames"),
+    ],
+)
+def test_bad_input_raises_input_error(call, message):
+    with pytest.raises(InputError, match=message):
+        call()
+
+
+def test_covering_of_a_single_frame_is_one():
+    assert covering([], [], 1) == 1.0 and cuts_to_labels([], 1).tolist() == [0]

@@ -197,3 +197,91 @@ def test_bad_input_raises_input_error(X, kwargs):
 def test_short_motion_message_names_lengths():
     with pytest.raises(InputError, match="173 frames, fewer than the window of 240"):
         segment_pca(np.random.default_rng(0).standard_normal((173, 56)))
+
+
+# ----------------------------------------------------------------------------- held poses
+
+
+@pytest.fixture(scope="module")
+def angles_86_01() -> np.ndarray:
+    return mocaplib.joint_angles(mocaplib.load_trial("86_01"))
+
+
+def _hold(X: np.ndarray, first: int, last: int) -> np.ndarray:
+    """A copy of X with 1-based frames first..last all equal to frame first (a held pose)."""
+    held = np.array(X, dtype=float)
+    held[first - 1 : last] = held[first - 1]
+    return held
+
+
+def test_fast_equals_reference_on_86_01_with_a_held_pose(angles_86_01):
+    """Frames 2000-2600 held: the segment opened at 2001 starts inside the hold, its window is
+    made of equal frames (rounding noise only); both paths must treat it alike."""
+    X = _hold(angles_86_01, 2000, 2600)
+    with threadpool_limits(1):
+        fast = segment_pca(X, "text")
+        ref = segment_pca(X, "text", method="reference")
+    assert fast.detections.tolist() == ref.detections.tolist()
+    assert fast.r.tolist() == ref.r.tolist()
+    _close(fast.projection_error, ref.projection_error)
+    _close(fast.threshold, ref.threshold)
+    # the held segment has no principal direction and ends where the motion resumes
+    held_segment = fast.segments.index((2001, 2600))
+    assert fast.r[held_segment] == 0
+    assert np.all(fast.projection_error[2000 + 239 : 2600] == 0.0)  # 0-based: window end .. last held frame
+
+
+def _held_synthetic(seed: int) -> np.ndarray:
+    """Two low-rank behaviours with a held pose of 700 frames between them; values near 100
+    (so that rounding noise of the centring is far from zero)."""
+    X = _two_blocks(seed) + 100.0
+    return np.vstack([X[:700], np.repeat(X[699:700], 700, axis=0), X[700:]])
+
+
+@pytest.mark.parametrize("variant", ["text", "listing"])
+@pytest.mark.parametrize("where", ["middle", "start"])
+def test_fast_equals_reference_on_synthetic_held_poses(where, variant):
+    X = _held_synthetic(0) if where == "middle" else _held_synthetic(1)[700:]  # start: hold 1..700
+    fast = segment_pca(X, variant)
+    with threadpool_limits(1):
+        ref = segment_pca(X, variant, method="reference")
+    assert fast.detections.tolist() == ref.detections.tolist()
+    assert fast.r.tolist() == ref.r.tolist()
+    _close(fast.projection_error, ref.projection_error)
+
+
+def test_a_held_pose_adds_no_variance_to_the_segment_it_follows():
+    """Entering a hold does not raise e (no new variance); the next behaviour does: one cut,
+    where the motion resumes (frame 1401)."""
+    X = _held_synthetic(0)
+    result = segment_pca(X, "text")
+    assert result.cuts.size == 1 and abs(int(result.cuts[0]) - 1400) <= 10
+    assert result.r.tolist() == [2, 2]
+
+
+def test_a_motion_starting_with_a_held_pose():
+    X = _held_synthetic(1)[700:]  # hold 1..700, then a behaviour
+    result = segment_pca(X, "text")
+    assert result.r[0] == 0 and result.cuts.tolist()[:1] == [700]  # cut where the motion resumes
+
+
+def test_noise_free_low_rank_motion_is_not_cut_on_rounding_noise():
+    """Frames exactly in a 2-D subspace: e is rounding noise (0 by ERROR_RTOL) until the change."""
+    rng = np.random.default_rng(5)
+    t = np.arange(1200) / 120.0
+    A = np.c_[10 * np.sin(2 * np.pi * t), 6 * np.cos(2 * np.pi * t)] @ np.linalg.qr(rng.standard_normal((8, 2)))[0].T
+    B = np.c_[10 * np.sin(2 * np.pi * t), 6 * np.cos(2 * np.pi * t)] @ np.linalg.qr(rng.standard_normal((8, 2)))[0].T
+    X = np.vstack([A, B[:600]]) + 50.0
+    fast = segment_pca(X, "text")
+    with threadpool_limits(1):
+        ref = segment_pca(X, "text", method="reference")
+    assert fast.detections.tolist() == ref.detections.tolist() == [1201]
+    assert np.all(fast.projection_error[239:1200] == 0.0)
+
+
+@pytest.mark.parametrize("value", [0.0, 123.456])
+def test_a_motion_of_equal_frames_is_refused(value):
+    X = np.full((500, 4), value)
+    X += value * 1e-15 * np.random.default_rng(0).standard_normal(X.shape)  # rounding-level noise
+    with pytest.raises(InputError, match="frames of X are equal"):
+        segment_pca(X)

@@ -46,7 +46,24 @@ Choices common to both variants (the text leaves them open; the listing fixes th
 * ``text`` variant near the end: a detection less than ``k`` frames before the end is kept as a
   cut, and the search stops (no window fits for another ``r``).
 * The data are used as given (the thesis passes the 56 non-root joint angles, in degrees,
-  without scaling). A window whose frames are all equal has no principal directions: InputError.
+  without scaling).
+* Held poses and rounding noise. Frames that are equal up to rounding (a held pose) have a
+  scatter made only of rounding errors, which the SVD and the running sums of the fast path
+  compute differently; a test ``d_j - mean > k_sigma * std`` on such numbers would cut at random
+  frames. So a scale-aware tolerance decides, in both paths alike, what counts as zero:
+
+  - frames ``s..i`` are *held* (all equal) when the root-mean-square deviation of their entries
+    from their mean is at most ``HELD_RTOL = 1e-10`` times the largest ``|x|`` of the motion,
+    i.e. ``trace(C_i) <= n_i q (HELD_RTOL max|X|)^2``. Rounding leaves ~1e-16 to 1e-13 of
+    ``max|X|``; AMC files store 6 decimals, i.e. ~5e-9 of a 180-degree angle, so any recorded
+    change is far above the tolerance. A held window has ``r = 0`` (no principal direction: a
+    held pose is a zero-dimensional behaviour) and ``e_i = 0`` while the frames stay held, so
+    ``d = 0`` and nothing is cut inside a held pose; when the motion resumes, ``e`` (the whole
+    scatter, ``r = 0``) becomes positive and the first frame tested after that is cut (if the
+    history holds only zeros, any rise passes the test). A motion whose frames are *all* held
+    raises InputError (nothing to segment).
+  - ``e_i`` is 0 when it is at most ``ERROR_RTOL = 1e-10`` of ``trace(C_i)`` (frames that lie
+    exactly in an ``r``-dimensional subspace up to rounding, e.g. noise-free synthetic data).
 
 The fast path (``method="fast"``) gives the same ``e`` as the per-frame SVD (``method=
 "reference"``): ``sigma_j^2`` are the eigenvalues of the centred scatter matrix ``C_i`` of frames
@@ -77,7 +94,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from ._validation import check_frames
+from ._validation import check_choice, check_frames, check_integer, check_real, check_whole_numbers
 
 __all__ = [
     "PCASegmentation",
@@ -97,6 +114,13 @@ VARIANTS: dict[str, dict[str, object]] = {
 
 #: Frames per batched eigen-solve in the fast path.
 _BLOCK = 64
+
+#: Frames whose entries deviate from their mean by at most this share of the motion's largest
+#: ``|x|`` (root mean square) are a held pose (module docstring).
+HELD_RTOL = 1e-10
+
+#: ``e_i`` at most this share of the scatter's trace counts as 0 (module docstring).
+ERROR_RTOL = 1e-10
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,14 +222,19 @@ class SegmentBasis:
 def choose_rank(sigma2: np.ndarray, tau: float, rule: str = ">") -> int:
     """Smallest ``r`` whose cumulative share of ``sigma2`` (decreasing) is ``> tau`` (``rule=">"``,
     thesis text) or ``>= tau`` (``rule=">="``, the listing's ``pcasvd`` as read by SPEC.md)."""
-    sigma2 = np.asarray(sigma2, dtype=float)
+    check_choice(rule, "rank rule", (">", ">="))
+    tau = check_real(tau, "tau", minimum=0.0, maximum=1.0, strict_minimum=True, strict_maximum=True)
+    try:
+        sigma2 = np.asarray(sigma2, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"sigma2 must be a 1-D array of squared singular values; got {sigma2!r}") from None
+    if sigma2.ndim != 1 or sigma2.size == 0 or not np.all(np.isfinite(sigma2)) or np.any(sigma2 < 0):
+        raise InputError(f"sigma2 must be a non-empty 1-D array of finite values >= 0; got {sigma2.tolist()}")
     total = float(sigma2.sum())
     if not total > 0:
         raise InputError("the frames used to choose r are all equal (zero variance); expected a varying window")
     share = np.cumsum(sigma2) / total
     passed = share > tau if rule == ">" else share >= tau
-    if rule not in (">", ">="):
-        raise InputError(f"rank rule {rule!r}; expected '>' or '>='")
     hits = np.flatnonzero(passed)
     # Rounding can leave the full share a hair below 1: then all components are kept.
     return int(hits[0]) + 1 if hits.size else int(sigma2.size)
@@ -219,8 +248,7 @@ def _check_X(X: object) -> np.ndarray:
 def _resolve(
     variant: str, window: int, tau: float | None, lag: int | None, k_sigma: float | None, n: int, min_history: int | None = None
 ) -> dict:
-    if variant not in VARIANTS:
-        raise InputError(f"variant {variant!r}; expected one of {', '.join(VARIANTS)}")
+    check_choice(variant, "variant", VARIANTS)
     cfg = dict(VARIANTS[variant])
     if tau is not None:
         cfg["tau"] = tau
@@ -228,26 +256,43 @@ def _resolve(
         cfg["lag"] = lag
     if k_sigma is not None:
         cfg["k_sigma"] = k_sigma
-    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 2:
-        raise InputError(f"window must be an integer >= 2; got {window!r}")
-    lag_ = cfg["lag"]
-    if isinstance(lag_, bool) or not isinstance(lag_, (int, np.integer)) or lag_ < 1:
-        raise InputError(f"lag must be an integer >= 1; got {lag_!r}")
-    t = float(cfg["tau"])  # type: ignore[arg-type]
-    if not 0 < t < 1:
-        raise InputError(f"tau must be in (0, 1); got {cfg['tau']!r}")
-    ks = float(cfg["k_sigma"])  # type: ignore[arg-type]
-    if not np.isfinite(ks) or ks < 0:
-        raise InputError(f"k_sigma must be a finite number >= 0; got {cfg['k_sigma']!r}")
+    window = check_integer(window, "window", minimum=2)
+    lag_ = check_integer(cfg["lag"], "lag", minimum=1)
+    t = check_real(cfg["tau"], "tau", minimum=0.0, maximum=1.0, strict_minimum=True, strict_maximum=True)
+    ks = check_real(cfg["k_sigma"], "k_sigma", minimum=0.0)
     if n < window:
         raise InputError(f"the motion has {n} frames, fewer than the window of {window} frames")
     if min_history is None:
         min_history = 1 if cfg["include_current"] else max(int(lag_), 2)
     low = 1 if cfg["include_current"] else 2
-    if isinstance(min_history, bool) or not isinstance(min_history, (int, np.integer)) or min_history < low:
+    if isinstance(min_history, (bool, np.bool_)) or not isinstance(min_history, (int, np.integer)) or min_history < low:
         raise InputError(f"min_history must be an integer >= {low} for the {variant} variant; got {min_history!r}")
     cfg.update(tau=t, lag=int(lag_), k_sigma=ks, window=int(window), min_history=int(min_history))
     return cfg
+
+
+def _held_limit(X: np.ndarray) -> float:
+    """Scatter per frame at or below which frames are held: ``q (HELD_RTOL max|X|)^2``."""
+    return X.shape[1] * (HELD_RTOL * float(np.abs(X).max())) ** 2
+
+
+def _is_held(total: float, count: int, cfg: dict) -> bool:
+    """Frames whose centred scatter has trace ``total`` over ``count`` frames are all equal."""
+    return bool(total <= count * cfg["held_limit"])
+
+
+def _error(small: np.ndarray, total: np.ndarray, counts: np.ndarray, cfg: dict) -> np.ndarray:
+    """``e`` from the sum of the discarded and of all eigenvalues, with rounding noise as 0."""
+    small = np.asarray(small, dtype=float)
+    zero = (total <= counts * cfg["held_limit"]) | (small <= ERROR_RTOL * np.asarray(total))
+    return np.where(zero, 0.0, small)
+
+
+def _window_rank(sig2: np.ndarray, count: int, cfg: dict) -> int:
+    """r of a window from its squared singular values (0 for a held window)."""
+    if _is_held(float(np.sum(sig2)), count, cfg):
+        return 0
+    return choose_rank(sig2, cfg["tau"], cfg["rank_rule"])
 
 
 def segment_pca(
@@ -291,10 +336,16 @@ def segment_pca(
     ------
     InputError
         For a non-2-D or non-finite ``X``, a motion shorter than ``window``, parameters out of
-        range, an unknown variant or method, or a window of identical frames.
+        range, an unknown variant or method, or a motion whose frames are all equal (a window
+        of equal frames inside a varying motion is a held pose: ``r = 0``, module docstring).
     """
     A = _check_X(X)
     cfg = _resolve(variant, window, tau, lag, k_sigma, A.shape[0], min_history)
+    cfg["held_limit"] = _held_limit(A)
+    if _is_held(float(np.square(A - A.mean(0)).sum()), A.shape[0], cfg):
+        raise InputError(
+            f"all {A.shape[0]} frames of X are equal (within {HELD_RTOL:g} of max|x|): there is nothing to segment"
+        )
     if method == "fast":
         out = _run_fast(A, cfg)
     elif method == "reference":
@@ -370,7 +421,7 @@ def _run_reference(X: np.ndarray, cfg: dict):
     s = 0
     while True:
         win = X[s : s + k]
-        r = choose_rank(np.linalg.svd(win - win.mean(0), compute_uv=False) ** 2, cfg["tau"], cfg["rank_rule"])
+        r = _window_rank(np.linalg.svd(win - win.mean(0), compute_uv=False) ** 2, k, cfg)
         rs.append(r)
         f, t0 = _first_test(s, cfg)
         found = None
@@ -378,7 +429,7 @@ def _run_reference(X: np.ndarray, cfg: dict):
             bar.update(i + 1 - bar.n)
             D = X[s : i + 1]
             sig2 = np.linalg.svd(D - D.mean(0), compute_uv=False) ** 2
-            e[i] = sig2[r:].sum()
+            e[i] = _error(sig2[r:].sum(), sig2.sum(), i + 1 - s, cfg)
             if i >= f:
                 d[i] = e[i] - e[i - lag]
             if i >= t0:
@@ -412,13 +463,12 @@ def _rank_of(frames: np.ndarray, cfg: dict) -> int:
     if frames.shape[0] < 2:
         return 0
     sig2 = np.linalg.svd(frames - frames.mean(0), compute_uv=False) ** 2
-    if not sig2.sum() > 0:
-        return 0
-    return choose_rank(sig2, cfg["tau"], cfg["rank_rule"])
+    return _window_rank(sig2, frames.shape[0], cfg)
 
 
-def _block_errors(X: np.ndarray, s: int, i0: int, i1: int, state: dict, small: int) -> np.ndarray:
-    """e for frames i0..i1-1 (0-based) of the segment starting at s; updates the running sums.
+def _block_errors(X: np.ndarray, s: int, i0: int, i1: int, state: dict, small: int) -> tuple[np.ndarray, np.ndarray]:
+    """(sum of the ``small`` smallest eigenvalues, sum of all) of the scatter of frames s..i for
+    i = i0..i1-1 (0-based) of the segment starting at s; updates the running sums.
 
     Only the lower triangle of each scatter matrix is formed (``eigvalsh`` reads no other part).
     """
@@ -437,7 +487,7 @@ def _block_errors(X: np.ndarray, s: int, i0: int, i1: int, state: dict, small: i
     C = np.zeros((i1 - i0, q * q))
     C[:, flat] = P
     w = np.linalg.eigvalsh(C.reshape(i1 - i0, q, q), UPLO="L")  # ascending
-    return w[:, :small].sum(axis=1)
+    return w[:, :small].sum(axis=1), w.sum(axis=1)
 
 
 _TRIL: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -490,7 +540,7 @@ def _run_fast(X: np.ndarray, cfg: dict):
         Yw = win - shift
         Cw = Yw.T @ Yw  # centred scatter of the window (its mean is the shift)
         sig2w = np.concatenate((np.linalg.eigvalsh(Cw)[::-1].clip(min=0.0), np.zeros(n_const)))
-        r = choose_rank(sig2w, cfg["tau"], cfg["rank_rule"])
+        r = _window_rank(sig2w, k, cfg)
         rs.append(r)
         small = max(q - r, 0)
         w_end = s + k - 1
@@ -505,7 +555,8 @@ def _run_fast(X: np.ndarray, cfg: dict):
         dshift = None
         while i0 < n and found is None:
             i1 = min(n, i0 + _BLOCK)
-            e[i0:i1] = _block_errors(X, s, i0, i1, state, small)
+            small_sum, total = _block_errors(X, s, i0, i1, state, small)
+            e[i0:i1] = _error(small_sum, total, np.arange(i0 - s + 1, i1 - s + 1), cfg)
             lo = max(i0, f)
             if lo < i1:
                 d[lo:i1] = e[lo:i1] - e[lo - lag : i1 - lag]
@@ -565,17 +616,15 @@ def projection_errors(X: np.ndarray, start: int, r: int, last: int | None = None
     by the fast running-scatter path (a building block for figures and other chapters)."""
     A = _check_X(X)
     n, q = A.shape
-    last = n if last is None else int(last)
-    if not 1 <= start <= last <= n:
-        raise InputError(f"frames {start}..{last} are outside 1..{n}")
-    if not 0 <= r <= q:
-        raise InputError(f"r must be in 0..{q}; got {r}")
+    start = check_integer(start, "start", minimum=1, maximum=n)
+    last = n if last is None else check_integer(last, "last", minimum=start, maximum=n)
+    r = check_integer(r, "r", minimum=0, maximum=q)
     s = start - 1
     state = {"shift": A[s].copy(), "S1": np.zeros(q), "S2": np.zeros(q * (q + 1) // 2)}
     out = np.empty(last - s)
     for i0 in range(s, last, _BLOCK):
         i1 = min(last, i0 + _BLOCK)
-        out[i0 - s : i1 - s] = _block_errors(A, s, i0, i1, state, q - r)
+        out[i0 - s : i1 - s] = _block_errors(A, s, i0, i1, state, q - r)[0]
     return out
 
 
@@ -599,8 +648,10 @@ def segment_bases(
         How ``r`` is chosen from each segment's *own* frames (default: the segmentation's
         ``tau`` and rule; for bare cuts 0.9 and ``">"``). Ignored when ``r`` is given.
     r
-        Use these ``r`` (one number, or one per segment) instead, e.g. ``result.r`` to keep the
-        window-chosen ranks of the segmentation.
+        Use these ``r`` (one number, or one per segment, in ``0..q``) instead, e.g. ``result.r``
+        to keep the window-chosen ranks of the segmentation. A segment of one frame or of held
+        frames (all equal within ``HELD_RTOL``, see the module docstring) gets ``r = 0`` either
+        way, and ``r`` is capped by the number of singular vectors of a short segment.
 
     Returns
     -------
@@ -619,25 +670,31 @@ def segment_bases(
         tau = segmentation.tau if tau is None else tau
         rank_rule = segmentation.rank_rule if rank_rule is None else rank_rule
     else:
-        cuts = np.asarray(segmentation, dtype=int).ravel()
-    tau = 0.9 if tau is None else float(tau)
-    rank_rule = ">" if rank_rule is None else rank_rule
+        cuts = check_whole_numbers(segmentation, "cuts")
+    tau = 0.9 if tau is None else check_real(tau, "tau", minimum=0.0, maximum=1.0, strict_minimum=True, strict_maximum=True)
+    rank_rule = ">" if rank_rule is None else check_choice(rank_rule, "rank_rule", (">", ">="))
     ends = np.append(cuts, n)
     firsts = np.concatenate(([1], cuts + 1))
     if np.any(np.diff(ends) <= 0) or ends[0] < 1 or (cuts.size and cuts[-1] >= n):
         raise InputError(f"cuts must increase within 1..{n - 1}; got {cuts.tolist()}")
     if r is not None:
-        rr = np.broadcast_to(np.asarray(r, dtype=int), (ends.size,))
+        rr = check_whole_numbers(r, "r")
+        if rr.size not in (1, ends.size) or rr.ndim > 1:
+            raise InputError(f"r must be one integer or one per segment ({ends.size}); got {np.asarray(r).tolist()}")
+        if np.any(rr < 0) or np.any(rr > q):
+            raise InputError(f"r must lie in 0..{q} (the number of features); got {rr.tolist()}")
+        rr = np.broadcast_to(rr, (ends.size,))
+    limit = _held_limit(A)
     out = []
     for idx, (a, b) in enumerate(zip(firsts, ends)):
         F = A[a - 1 : b]
         mean = F.mean(0)
         _, sv, Vt = np.linalg.svd(F - mean, full_matrices=False)
         sig2 = sv**2
-        if r is not None:
-            rank = int(rr[idx])
-        elif F.shape[0] < 2 or not sig2.sum() > 0:
-            rank = 0
+        if F.shape[0] < 2 or sig2.sum() <= F.shape[0] * limit:
+            rank = 0  # a single frame or a held pose has no principal direction
+        elif r is not None:
+            rank = min(int(rr[idx]), Vt.shape[0])
         else:
             rank = choose_rank(sig2, tau, rank_rule)
         V = Vt[:rank].T.copy()
