@@ -1,25 +1,73 @@
 """Wall time of every benchmark method on the five trials, and time against length.
 
-The same runs as ``notebooks/06_benchmark.ipynb`` (``mocaplib.chapters.ch6``), printed for the
-command line: per-trial seconds, the ratio of each method's total time to the fastest method's,
-and the log-log growth slope.
+Expected duration: about 6 minutes on 2 cores (the GMM BIC sweeps, ruptures' KernelCPD on raw
+degrees at 120 fps, and the scaling study's 28,685-frame concatenation take most of it).
+
+The same methods as ``notebooks/06_benchmark.ipynb`` (``mocaplib.benchmark.METHODS``), each
+timed on one run (``--repeats N``: the fastest of N). The measurements are written to
+``benchmarks/measured/`` -- ``times.csv`` (trial, method, seconds), ``scaling.csv`` (method,
+n_frames, seconds, error) and ``machine.txt`` (when and on what they were measured) -- which the
+notebook and ``mocaplib.chapters.ch6`` only read: commit them after a remeasurement. The scaling
+study runs every method on prefixes of 86_10 (1,000 to 7,583 frames) and on the five trials
+concatenated (28,685 frames); ``--no-scaling`` skips it.
+
+Usage: ``python benchmarks/bench_methods.py [--repeats N] [--no-scaling]``.
 """
 
 from __future__ import annotations
 
+import argparse
+import datetime
 import os
 import platform
+import time
+
+import numpy as np
+import scipy
+import sklearn
 
 from mocaplib.chapters import ch6
 
 
-def main() -> None:
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
-    times = ch6.table_6_3_times().set_index("method")
-    total = times.sum(axis=1)
-    print(times.assign(total=total, ratio_to_fastest=(total / total.min()).round(1)).to_string())
+def machine_description(seconds: float) -> str:
+    """What the measurement ran on, in plain words."""
+    try:
+        load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    except OSError:
+        load = "unknown"
+    threads = os.environ.get("OMP_NUM_THREADS", "unset")
+    return (
+        f"measured {datetime.date.today().isoformat()} by benchmarks/bench_methods.py in {seconds / 60:.1f} min\n"
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}\n"
+        f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, scikit-learn {sklearn.__version__}\n"
+        f"OMP_NUM_THREADS={threads}; load average at the end (1, 5, 15 min): {load}"
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=1, help="time each run N times, keep the fastest (default 1)")
+    parser.add_argument("--no-scaling", action="store_true", help="skip the time-against-length study")
+    args = parser.parse_args(argv)
+    print("bench_methods: about 6 minutes on 2 cores", flush=True)
+    start = time.perf_counter()
+    out = ch6.MEASURED_DIR
+    out.mkdir(parents=True, exist_ok=True)
+    times = ch6.measure_times(repeats=args.repeats)
+    times.to_csv(out / "times.csv", index=False, lineterminator="\n")
+    table = times.pivot(index="method", columns="trial", values="seconds")
+    table = table.reindex([m for m in dict.fromkeys(times["method"])])
+    total = table.sum(axis=1)
+    print(table.assign(total=total, ratio_to_fastest=(total / total.min()).round(1)).to_string())
+    if not args.no_scaling:
+        scaling = ch6.measure_scaling()
+        scaling.to_csv(out / "scaling.csv", index=False, lineterminator="\n")
+        print()
+        print(ch6.growth_summary())
+    seconds = time.perf_counter() - start
+    (out / "machine.txt").write_text(machine_description(seconds) + "\n", encoding="utf-8")
     print()
-    print(ch6.growth_summary())
+    print((out / "machine.txt").read_text(encoding="utf-8"))
 
 
 if __name__ == "__main__":

@@ -37,6 +37,7 @@ from .segmentation.classification import (
 from .segmentation.pca import PCASegmentation, SegmentBasis, segment_bases, segment_pca
 from .segmentation.ppca import PPCASegmentation, segment_ppca
 from .segmentation.changepoints import ChangepointSegmentation, segment_changepoints
+from .segmentation.behaviours import BehaviourSegmentation, segment_behaviours
 from .standins import StandIn, build_standin
 
 # Heavier imports (scikit-learn, OpenCV) load on first use: `import mocaplib` stays quick.
@@ -109,6 +110,8 @@ __all__ = [
     "segment_ppca",
     "ChangepointSegmentation",
     "segment_changepoints",
+    "BehaviourSegmentation",
+    "segment_behaviours",
     "StandIn",
     "build_standin",
     *_LAZY,

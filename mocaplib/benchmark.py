@@ -1,22 +1,37 @@
-"""One benchmark, one run: every segmenter on the same trials, features and metric.
+"""One benchmark, one run: every segmenter on the same trials and metric, its input stated.
 
-All methods see the same input, the 56 non-root joint angles of a trial at 120 fps
-(:func:`mocaplib.joint_angles`), and are scored against the same human labels (Zhou et al.)
-with :mod:`mocaplib.evaluation`. Methods are split by what they are told:
+Every method starts from the same data, the 56 non-root joint angles of a trial at 120 fps
+(:func:`mocaplib.joint_angles`), and is scored against the same human labels (Zhou et al.) with
+:mod:`mocaplib.evaluation`. Preprocessing is part of each method and stated in its row
+(:attr:`Method.preprocessing`, steps of :mod:`mocaplib.features`):
 
-* told the true number of behaviours or cuts (``told_k=True``): GMM with K = number of labelled
-  behaviours, ruptures' ``KernelCPD`` with the true number of cuts;
-* told nothing about the trial: the thesis's PCA (text, listing), Barbic's PPCA, GMM with K
-  by BIC, ``KernelCPD`` with K chosen by the elbow of its cost curve, ``Pelt`` (l2 cost) with a
-  BIC-type penalty.
+* the thesis's methods (PCA text and listing variants, GMM) and Barbic's PPCA run as the thesis
+  runs them, on raw degrees at 120 fps, and again on standardised input (constant columns
+  dropped, each column z-scored over the trial), both rows shown;
+* ruptures' methods get what their documentation and common practice recommend for costs that
+  compare columns on one scale: standardised input. ``KernelCPD`` keeps an ``n x n`` table and
+  its dynamic programme is quadratic in ``n``: it runs at 30 fps (4-frame block means), cuts
+  mapped back to 120 fps frames exactly; one raw-degree ``KernelCPD`` row (told K) shows what the
+  raw input costs it;
+* the project's own segmenter, :func:`mocaplib.segment_changepoints`, with its defaults.
+
+Methods are split by what they are told: the true number of behaviours or cuts
+(``told_k=True``), or nothing about the trial.
 
 Label-free rules, stated: *elbow* -- the optimal costs ``c_K`` for ``K = 0 .. k_max`` cuts are
 normalised to [0, 1] in both axes and the K farthest below the chord from ``(0, c_0)`` to
-``(k_max, c_kmax)`` is chosen (the "kneedle" rule); *BIC penalty* for ``Pelt`` with the l2 cost
--- ``pen = 2 D sigma^2 log n``, i.e. the BIC of a change in the mean of ``D`` independent Gaussian
+``(k_max, c_kmax)`` is chosen (the "kneedle" rule); ``KernelCPD``'s costs for every ``K`` come
+from one dynamic programme (ruptures' ``predict(n_bkps=k_max)`` fills the optimal partition for
+every smaller ``K`` too), not one solve per ``K``. *BIC penalty* for ``Pelt`` with the l2 cost --
+``pen = 2 D sigma^2 log n``, i.e. the BIC of a change in the mean of ``D`` independent Gaussian
 channels, with the noise variance ``sigma^2`` estimated per channel from first differences
 (``median(|x_{t+1} - x_t|) / (0.6745 sqrt 2)``, squared) and summed over channels; the factor
 2 makes the cost (a sum of squares) and the penalty comparable with a log-likelihood.
+
+*Held-out selection* (:func:`leave_one_trial_out`): for the project's segmenter and behaviour
+classifier, every choice (kernel, rule, rule parameter; linkage, threshold rule, threshold) is
+made on four trials and the fifth is scored, in turn: :data:`CHANGEPOINT_CANDIDATES` and
+:data:`GROUPING_CANDIDATES` are the candidates, fixed before any score was computed.
 """
 
 from __future__ import annotations
@@ -29,7 +44,23 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Method", "METHODS", "MethodRun", "run_method", "elbow", "l2_bic_penalty", "TRIALS"]
+__all__ = [
+    "Method",
+    "METHODS",
+    "MethodRun",
+    "run_method",
+    "elbow",
+    "l2_bic_penalty",
+    "TRIALS",
+    "RAW",
+    "STANDARDISED",
+    "STANDARDISED_30",
+    "ChangepointCandidate",
+    "CHANGEPOINT_CANDIDATES",
+    "GroupingCandidate",
+    "GROUPING_CANDIDATES",
+    "leave_one_trial_out",
+]
 
 #: The five mirrored subject-86 trials every chapter scores.
 TRIALS = ("86_01", "86_09", "86_10", "86_11", "86_14")
@@ -44,14 +75,27 @@ _MIN_SIZE = 60
 KERNEL_CPD_MAX_FRAMES = 8000
 
 
+#: Preprocessing labels of the benchmark's rows.
+RAW = "raw degrees, 120 fps"
+STANDARDISED = "standardised, 120 fps"
+STANDARDISED_30 = "standardised, 30 fps"
+
+
 @dataclass(frozen=True)
 class Method:
-    """A segmenter in the benchmark: ``segment(X, n_cuts, n_behaviours) -> cuts`` (1-based)."""
+    """A segmenter in the benchmark: ``segment(X, n_cuts, n_behaviours) -> cuts`` (1-based).
+
+    ``X`` is always the raw joint angles at 120 fps; the method applies its own
+    ``preprocessing`` (one of :data:`RAW`, :data:`STANDARDISED`, :data:`STANDARDISED_30`;
+    "standardised" = constant columns dropped, then each column z-scored with its mean and
+    population standard deviation over the trial, :func:`mocaplib.features.preprocess`).
+    """
 
     name: str
     told_k: bool
     segment: Callable[[np.ndarray, int, int], np.ndarray]
     note: str = ""
+    preprocessing: str = RAW
 
 
 @dataclass(frozen=True)
@@ -89,47 +133,69 @@ def _bkps_to_cuts(bkps: list[int], n: int) -> np.ndarray:
     return np.array([b for b in bkps if b < n], dtype=int)
 
 
-def _pca(variant: str) -> Callable[[np.ndarray, int, int], np.ndarray]:
+def _standardised(X: np.ndarray) -> np.ndarray:
+    from .features import preprocess
+
+    return preprocess(X).X
+
+
+def _input(X: np.ndarray, standardise: bool) -> np.ndarray:
+    return _standardised(X) if standardise else X
+
+
+def _pca(variant: str, standardise: bool = False) -> Callable[[np.ndarray, int, int], np.ndarray]:
     def run(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
         from .segmentation.pca import segment_pca
 
-        return segment_pca(X, variant=variant).cuts
+        return segment_pca(_input(X, standardise), variant=variant).cuts
 
     return run
 
 
-def _ppca(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
-    from .segmentation.ppca import segment_ppca
+def _ppca(standardise: bool = False) -> Callable[[np.ndarray, int, int], np.ndarray]:
+    def run(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
+        from .segmentation.ppca import segment_ppca
 
-    return segment_ppca(X).cuts
+        return segment_ppca(_input(X, standardise)).cuts
+
+    return run
 
 
-def _gmm(choice: str) -> Callable[[np.ndarray, int, int], np.ndarray]:
+def _gmm(choice: str, standardise: bool = False) -> Callable[[np.ndarray, int, int], np.ndarray]:
     def run(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
         from .segmentation.gmm import segment_gmm
 
         k = n_behaviours if choice == "true" else "bic"
         # six of the 56 CMU joint angles are constant (e.g. rclavicle.ry): GMM cannot fit them
-        return segment_gmm(X, n_components=k, random_state=0, constant_columns="drop").cuts
+        return segment_gmm(_input(X, standardise), n_components=k, random_state=0, constant_columns="drop").cuts
 
     return run
 
 
-def _kernel_cpd(choice: str) -> Callable[[np.ndarray, int, int], np.ndarray]:
+def _kernel_cpd(choice: str, standardise: bool = True) -> Callable[[np.ndarray, int, int], np.ndarray]:
     def run(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
         import ruptures
 
-        n = X.shape[0]
+        from .features import preprocess
+
+        if standardise:
+            pre = preprocess(X, target_fps=30.0)
+            Z, min_size = pre.X, _MIN_SIZE // pre.factor
+        else:
+            pre, Z, min_size = None, X, _MIN_SIZE
+        n = Z.shape[0]
         if n > KERNEL_CPD_MAX_FRAMES:
             raise InputError(f"KernelCPD skipped above {KERNEL_CPD_MAX_FRAMES} frames (its n x n table); got {n}")
-        model = ruptures.KernelCPD(kernel="rbf", min_size=_MIN_SIZE).fit(X)
+        model = ruptures.KernelCPD(kernel="rbf", min_size=min_size).fit(Z)
         if choice == "true":
-            return _bkps_to_cuts(model.predict(n_bkps=n_cuts), n)
-        k_max = min(ELBOW_MAX_CUTS, n // _MIN_SIZE - 1)
-        costs = [model.cost.sum_of_costs(model.predict(n_bkps=k)) for k in range(1, k_max + 1)]
-        costs.insert(0, model.cost.error(0, n))
-        k = elbow(np.array(costs))
-        return _bkps_to_cuts(model.predict(n_bkps=k), n) if k > 0 else np.empty(0, dtype=int)
+            cuts = _bkps_to_cuts(model.predict(n_bkps=n_cuts), n)
+        else:
+            k_max = min(ELBOW_MAX_CUTS, n // min_size - 1)
+            model.predict(n_bkps=k_max)  # one dynamic programme: ruptures keeps every K <= k_max
+            costs = [model.cost.error(0, n)] + [model.cost.sum_of_costs(model.predict(n_bkps=k)) for k in range(1, k_max + 1)]
+            k = elbow(np.array(costs))
+            cuts = _bkps_to_cuts(model.predict(n_bkps=k), n) if k > 0 else np.empty(0, dtype=int)
+        return pre.cuts_to_source(cuts) if pre is not None else cuts
 
     return run
 
@@ -137,8 +203,9 @@ def _kernel_cpd(choice: str) -> Callable[[np.ndarray, int, int], np.ndarray]:
 def _binseg_l2(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
     import ruptures
 
-    n = X.shape[0]
-    model = ruptures.Binseg(model="l2", min_size=_MIN_SIZE, jump=5).fit(X)
+    Z = _standardised(X)
+    n = Z.shape[0]
+    model = ruptures.Binseg(model="l2", min_size=_MIN_SIZE, jump=5).fit(Z)
     k_max = min(ELBOW_MAX_CUTS, n // _MIN_SIZE - 1)
     costs = [model.cost.error(0, n)] + [model.cost.sum_of_costs(model.predict(n_bkps=k)) for k in range(1, k_max + 1)]
     k = elbow(np.array(costs))
@@ -148,20 +215,41 @@ def _binseg_l2(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
 def _pelt_l2(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
     import ruptures
 
-    return _bkps_to_cuts(ruptures.Pelt(model="l2", min_size=_MIN_SIZE, jump=5).fit(X).predict(pen=l2_bic_penalty(X)), X.shape[0])
+    Z = _standardised(X)
+    return _bkps_to_cuts(ruptures.Pelt(model="l2", min_size=_MIN_SIZE, jump=5).fit(Z).predict(pen=l2_bic_penalty(Z)), Z.shape[0])
 
+
+def _changepoints(told: bool) -> Callable[[np.ndarray, int, int], np.ndarray]:
+    def run(X: np.ndarray, n_cuts: int, n_behaviours: int) -> np.ndarray:
+        from .segmentation.changepoints import segment_changepoints
+
+        return segment_changepoints(X, n_cuts=n_cuts if told else None).cuts
+
+    return run
+
+
+#: Name of the project's segmenter with its defaults (not told K) in the tables.
+CHANGEPOINTS = "changepoints (fixed)"
 
 #: The benchmark's methods, in the order of the tables.
 METHODS: tuple[Method, ...] = (
     Method("PCA (text)", False, _pca("text"), "thesis 3.2: tau 0.9, lag 60, 3 sigma"),
+    Method("PCA (text), std", False, _pca("text", True), "thesis 3.2 on standardised input", STANDARDISED),
     Method("PCA (listing)", False, _pca("listing"), "thesis Appendix C: tau 0.95, lag 1"),
-    Method("PPCA", False, _ppca, "Barbic: tau 0.95, T = K = 150, step 10, R = 15"),
+    Method("PCA (listing), std", False, _pca("listing", True), "Appendix C on standardised input", STANDARDISED),
+    Method("PPCA", False, _ppca(), "Barbic: tau 0.95, T = K = 150, step 10, R = 15"),
+    Method("PPCA, std", False, _ppca(True), "Barbic's PPCA on standardised input", STANDARDISED),
     Method("GMM (BIC K)", False, _gmm("bic"), "diag, K by BIC over 2-12, constant columns dropped"),
-    Method("KernelCPD (elbow)", False, _kernel_cpd("elbow"), "ruptures rbf, K by elbow of the cost"),
-    Method("Binseg l2 (elbow)", False, _binseg_l2, "ruptures l2, K by elbow of the cost"),
-    Method("Pelt l2 (BIC pen)", False, _pelt_l2, "ruptures l2, BIC-type penalty"),
+    Method("GMM (BIC K), std", False, _gmm("bic", True), "diag, K by BIC over 2-12", STANDARDISED),
+    Method("KernelCPD (elbow)", False, _kernel_cpd("elbow"), "ruptures rbf (median heuristic), K by elbow, one solve", STANDARDISED_30),
+    Method("Binseg l2 (elbow)", False, _binseg_l2, "ruptures l2, K by elbow of the cost", STANDARDISED),
+    Method("Pelt l2 (BIC pen)", False, _pelt_l2, "ruptures l2, BIC-type penalty", STANDARDISED),
+    Method(CHANGEPOINTS, False, _changepoints(False), "mocaplib.segment_changepoints: cosine kernel, K by elbow", STANDARDISED_30),
     Method("GMM (true K)", True, _gmm("true"), "diag, K = labelled behaviours, constant columns dropped"),
-    Method("KernelCPD (true K)", True, _kernel_cpd("true"), "ruptures rbf, true number of cuts"),
+    Method("GMM (true K), std", True, _gmm("true", True), "diag, K = labelled behaviours", STANDARDISED),
+    Method("KernelCPD (true K), raw", True, _kernel_cpd("true", False), "ruptures rbf on raw degrees, true number of cuts"),
+    Method("KernelCPD (true K)", True, _kernel_cpd("true"), "ruptures rbf (median heuristic), true number of cuts", STANDARDISED_30),
+    Method("changepoints (true K)", True, _changepoints(True), "mocaplib.segment_changepoints told the number of cuts", STANDARDISED_30),
 )
 
 
@@ -174,3 +262,86 @@ def run_method(method: Method, X: np.ndarray, n_cuts: int, n_behaviours: int) ->
     except Exception as exc:  # reported in the table, by design
         cuts, error = np.empty(0, dtype=int), f"{type(exc).__name__}: {exc}"
     return MethodRun(method=method.name, cuts=cuts, seconds=time.perf_counter() - start, error=error)
+
+
+# --- held-out selection ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ChangepointCandidate:
+    """One configuration of :func:`mocaplib.segment_changepoints` the held-out selection may pick.
+
+    ``parameter`` is ``max_cuts`` for the elbow rule and ``penalty`` for the penalty rule.
+    """
+
+    kernel: str
+    rule: str
+    parameter: float
+
+    def label(self) -> str:
+        name = "max_cuts" if self.rule == "elbow" else "penalty"
+        value = int(self.parameter) if self.rule == "elbow" else self.parameter
+        return f"{self.kernel}, {self.rule}, {name} {value:g}"
+
+
+#: Candidates of the segmenter's held-out selection, the defaults first (ties go to the earlier).
+CHANGEPOINT_CANDIDATES: tuple[ChangepointCandidate, ...] = tuple(
+    [ChangepointCandidate(k, "elbow", m) for k in ("cosine", "rbf", "linear") for m in (12, 8, 10, 15, 20)]
+    + [ChangepointCandidate(k, "penalty", p) for k in ("cosine", "rbf", "linear") for p in (0.01, 0.02, 0.03, 0.05, 0.08, 0.12)]
+)
+
+#: Largest ``max_cuts`` among the candidates: one solve per trial and kernel serves them all.
+CANDIDATE_MAX_CUTS = 20
+
+
+@dataclass(frozen=True)
+class GroupingCandidate:
+    """One configuration of :func:`mocaplib.segmentation.behaviours.group_segments`."""
+
+    linkage: str
+    threshold_rule: str
+    threshold: float
+
+    def label(self) -> str:
+        return f"{self.linkage}, {self.threshold_rule} {self.threshold:g}"
+
+
+#: Candidates of the behaviour grouping's held-out selection, the defaults first.
+GROUPING_CANDIDATES: tuple[GroupingCandidate, ...] = tuple(
+    GroupingCandidate(link, rule, t)
+    for link in ("average", "complete", "single")
+    for rule in ("relative", "absolute")
+    for t in (0.7, 0.5, 0.6, 0.65, 0.75, 0.8, 0.85, 0.9)
+)
+
+
+def leave_one_trial_out(
+    trials: tuple[str, ...], candidates: tuple, score: Callable[[str, object], tuple[float, ...]]
+) -> dict[str, object]:
+    """For every trial, the candidate with the best mean score on the *other* trials.
+
+    Parameters
+    ----------
+    trials
+        The labelled trials.
+    candidates
+        The configurations to choose from, in order of preference (ties go to the earlier).
+    score
+        ``score(trial, candidate)`` -> a tuple compared lexicographically (higher is better),
+        e.g. ``(F1 at 1 s, F1 at 0.5 s)``; means are taken element-wise over the training trials.
+
+    Returns
+    -------
+    dict
+        ``trial -> candidate`` chosen without looking at ``trial``.
+    """
+    if len(trials) < 2 or not candidates:
+        raise InputError(f"need at least two trials and one candidate; got {len(trials)} trial(s), {len(candidates)} candidate(s)")
+    table = {(t, i): tuple(score(t, c)) for t in trials for i, c in enumerate(candidates)}
+    chosen = {}
+    for held in trials:
+        train = [t for t in trials if t != held]
+        means = [tuple(np.mean([table[(t, i)] for t in train], axis=0)) for i in range(len(candidates))]
+        best = max(range(len(candidates)), key=lambda i: (means[i], -i))
+        chosen[held] = candidates[best]
+    return chosen

@@ -4,4 +4,4 @@ The notebook of chapter N calls the functions of ``chN``; each function register
 :func:`mocaplib.outputs.output` is also re-run by the figure regression test.
 """
 
-from . import appA, ch2, ch3, ch4, ch5, ch6  # noqa: F401
+from . import appA, ch2, ch3, ch4, ch5, ch6, ch7  # noqa: F401

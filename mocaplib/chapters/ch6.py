@@ -1,132 +1,335 @@
-"""Beyond the thesis: every segmenter on the same five trials, and how their time grows.
+"""Beyond the thesis: every segmenter on the same five trials, its input stated, and its speed.
 
 Outputs (``figures/``):
 
-* ``table6_1_benchmark.csv`` -- per trial and method: F1 at 0.5 s and 1 s, Hausdorff distance
-  (s), covering, cuts found, any error; the human reference (Time2State's labelling scored
-  against Zhou et al.'s) included.
-* ``table6_2_benchmark_summary.csv`` -- the mean over the five trials per method.
+* ``table6_1_benchmark.csv`` -- per trial and method: what it is told, its preprocessing, F1 at
+  0.5 s and 1 s against Zhou et al.'s labels, F1 at 1 s against the second labelling
+  (Time2State), Hausdorff distance (s), covering, cuts found, any error; the held-out estimate
+  of the project's segmenter (:mod:`mocaplib.chapters.ch7`) and the human reference (Time2State's
+  labelling scored against Zhou et al.'s) included.
+* ``table6_2_benchmark_summary.csv`` -- the mean over the five trials per method (the README's rows).
 * ``fig6_1_benchmark.png`` -- F1 at 1 s per trial and method, grouped by what the method is told.
 * ``table6_3_times.csv`` / ``fig6_2_scaling.png`` -- wall time per trial, and time against
-  sequence length (log-log). Measured times: registered with ``exact=False``.
+  sequence length (log-log), *read* from the measurement committed in ``benchmarks/measured/``
+  (written by ``benchmarks/bench_methods.py``, ``make benchmark``): no notebook run or test
+  re-times anything, so these outputs are exact.
 
-The methods and their label-free rules are in :mod:`mocaplib.benchmark`.
+The methods, their preprocessing and their label-free rules are in :mod:`mocaplib.benchmark`.
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..benchmark import METHODS, TRIALS, MethodRun, run_method
 from ..cache import disk_cached
-from ..data import load_trial
-from ..evaluation import evaluate_trial
+from ..data import PROJECT_ROOT, load_trial
+from ..evaluation import evaluate_trial, f1_score
 from ..features import joint_angles
 from ..labels import load_labels
 from ..outputs import output
 from ..plotting import new_figure
+from ..progress import progress
 
-__all__ = ["benchmark_runs", "table_6_1_benchmark", "table_6_2_summary", "figure_6_1_benchmark", "table_6_3_times",
-           "scaling_runs", "figure_6_2_scaling", "HUMAN"]
+__all__ = [
+    "HUMAN",
+    "HELD_OUT",
+    "LITE_TRIALS",
+    "LITE_METHODS",
+    "MEASURED_DIR",
+    "benchmark_runs",
+    "benchmark_table",
+    "summary_table",
+    "benchmark_figure",
+    "table_6_1_benchmark",
+    "table_6_2_summary",
+    "figure_6_1_benchmark",
+    "table_6_3_times",
+    "figure_6_2_scaling",
+    "measured_machine",
+    "findings",
+    "failures",
+    "growth_summary",
+    "measure_times",
+    "measure_scaling",
+    "readme_table",
+]
 
 #: Name of the human-reference row: a second labelling (Time2State) scored against Zhou et al.'s.
 HUMAN = "human (Time2State vs Zhou)"
+
+#: Name of the held-out row of the project's segmenter (every choice made on the other trials).
+HELD_OUT = "changepoints (held out)"
+
+#: The lite run of the notebook (a live class): one trial, one method of each kind.
+LITE_TRIALS = ("86_09",)
+LITE_METHODS = ("PCA (text)", "PCA (text), std", "KernelCPD (elbow)", "changepoints (fixed)", "KernelCPD (true K)", "changepoints (true K)")
+
+#: Where ``benchmarks/bench_methods.py`` writes its measurements (committed).
+MEASURED_DIR = PROJECT_ROOT / "benchmarks" / "measured"
+
+_METHOD = {m.name: m for m in METHODS}
+
+
+@disk_cached
+def benchmark_runs(trials: tuple[str, ...] = TRIALS, methods: tuple[str, ...] | None = None) -> tuple[tuple[str, MethodRun], ...]:
+    """``(trial, run)`` for every trial and method (cached: one run serves every output).
+
+    ``methods``: names of :data:`mocaplib.benchmark.METHODS` to run (default all). The runs' wall
+    times are not used by any output (see the module docstring).
+    """
+    chosen = [m for m in METHODS if methods is None or m.name in methods]
+    runs = []
+    jobs = [(trial, method) for trial in trials for method in chosen]
+    data: dict[str, np.ndarray] = {}
+    for trial, method in progress(jobs, desc="benchmark", total=len(jobs)):
+        if trial not in data:
+            data[trial] = joint_angles(load_trial(trial))
+        labels = load_labels(trial)
+        runs.append((trial, run_method(method, data[trial], len(labels.cuts), len(labels.behaviours))))
+    return tuple(runs)
+
+
+def _all_runs(trials: tuple[str, ...], methods: tuple[str, ...] | None, held_out: bool) -> list[tuple[str, MethodRun]]:
+    runs = list(benchmark_runs(trials, methods))
+    if held_out:
+        from .ch7 import held_out_cuts
+
+        runs += [(t, MethodRun(method=HELD_OUT, cuts=held_out_cuts(t), seconds=0.0)) for t in trials]
+    runs += [(t, MethodRun(method=HUMAN, cuts=load_labels(t, "time2state").cuts, seconds=0.0)) for t in trials]
+    return runs
+
+
+def _told(name: str) -> str:
+    if name == HUMAN:
+        return "human"
+    if name == HELD_OUT:
+        return "not told K"
+    return "told K" if _METHOD[name].told_k else "not told K"
+
+
+def _preprocessing(name: str) -> str:
+    if name == HUMAN:
+        return "-"
+    if name == HELD_OUT:
+        return _METHOD["changepoints (fixed)"].preprocessing
+    return _METHOD[name].preprocessing
+
+
+def _order(name: str) -> int:
+    groups = {"not told K": 0, "told K": 1, "human": 2}
+    names = [m.name for m in METHODS]
+    position = names.index(name) if name in names else (names.index("changepoints (fixed)") + 0.5 if name == HELD_OUT else len(names))
+    return groups[_told(name)] * 100 + position
+
+
+def benchmark_table(trials: tuple[str, ...] = TRIALS, methods: tuple[str, ...] | None = None, *, held_out: bool = True) -> pd.DataFrame:
+    """Scores of every method on every trial against Zhou et al.'s labels (and F1 at 1 s against Time2State's).
+
+    ``held_out`` adds the project segmenter's held-out row (needs all five trials).
+    """
+    rows = []
+    for trial, run in _all_runs(trials, methods, held_out):
+        report = evaluate_trial(trial, run.cuts, method=run.method)
+        row = report.row()
+        second = load_labels(trial, "time2state").cuts
+        rows.append(
+            {
+                "trial": trial,
+                "method": run.method,
+                "told": _told(run.method),
+                "preprocessing": _preprocessing(run.method),
+                "n_true": row["n_true"],
+                "n_found": row["n_found"],
+                "f1@0.5s": round(row["f1@0.5s"], 4),
+                "f1@1s": round(row["f1@1s"], 4),
+                "f1@1s_time2state": round(f1_score(second, run.cuts, 120), 4) if run.method != HUMAN else np.nan,
+                "hausdorff_s": round(report.hausdorff / load_trial(trial).fps, 3),
+                "covering": round(report.covering, 4),
+                "error": run.error,
+            }
+        )
+    table = pd.DataFrame(rows)
+    table["_order"] = table["method"].map(_order)
+    return table.sort_values(["_order", "trial"], kind="stable").drop(columns="_order").reset_index(drop=True)
+
+
+def summary_table(table: pd.DataFrame) -> pd.DataFrame:
+    """Mean of each score over the trials, per method."""
+    columns = ["f1@0.5s", "f1@1s", "f1@1s_time2state", "hausdorff_s", "covering", "n_found", "n_true"]
+    return table.groupby(["told", "method", "preprocessing"], sort=False)[columns].mean().round(3).reset_index()
+
+
+@output("table6_1_benchmark.csv")
+def table_6_1_benchmark() -> pd.DataFrame:
+    """Scores of every method on every trial (the full benchmark)."""
+    return benchmark_table()
+
+
+@output("table6_2_benchmark_summary.csv")
+def table_6_2_summary() -> pd.DataFrame:
+    """Mean of each score over the five trials, per method (the README's headline rows)."""
+    return summary_table(table_6_1_benchmark())
+
+
+def benchmark_figure(table: pd.DataFrame):
+    """F1 at 1 s per trial (points) and its mean (bars), methods grouped by what they are told."""
+    methods = list(dict.fromkeys(table["method"]))
+    groups = [_told(m) for m in methods]
+    colours = {"not told K": "tab:blue", "told K": "tab:orange", "human": "tab:green"}
+    fig = new_figure(11, 4.6)
+    ax = fig.add_subplot()
+    for x, (method, group) in enumerate(zip(methods, groups)):
+        scores = table.loc[table["method"] == method, "f1@1s"].to_numpy()
+        ax.bar(x, scores.mean(), color=colours[group], alpha=0.5, label=group if group not in groups[:x] else None)
+        ax.plot(np.full(scores.size, x) + np.linspace(-0.2, 0.2, scores.size), scores, "o", color="black", markersize=3)
+    ax.set_xticks(range(len(methods)), methods, rotation=35, ha="right", fontsize=7.5)
+    ax.set_ylabel("F1 of cuts at a 1 s margin")
+    ax.set_ylim(0, 1.05)
+    ax.set_title("CMU subject-86 trials against Zhou et al.'s labels (dots: trials; bars: mean); std = standardised input", fontsize=9)
+    ax.legend(fontsize=8, frameon=False, loc="upper left")
+    return fig
+
+
+@output("fig6_1_benchmark.png")
+def figure_6_1_benchmark():
+    """Figure 6.1 from the full benchmark table."""
+    return benchmark_figure(table_6_1_benchmark())
+
+
+# ----------------------------------------------------------------------------- measured times
+
+
+def _measured(name: str) -> pd.DataFrame:
+    path = Path(MEASURED_DIR) / name
+    if not path.is_file():
+        from ..errors import DataNotFoundError
+
+        raise DataNotFoundError(f"{path} not found: run `make benchmark` (benchmarks/bench_methods.py) to measure the times")
+    return pd.read_csv(path)
+
+
+def measured_machine() -> str:
+    """The description of the machine and the date of the committed measurement."""
+    path = Path(MEASURED_DIR) / "machine.txt"
+    return path.read_text(encoding="utf-8").strip() if path.is_file() else "(no measurement committed)"
+
+
+@output("table6_3_times.csv")
+def table_6_3_times() -> pd.DataFrame:
+    """Wall time (s) of every method on every trial, from ``benchmarks/measured/times.csv``."""
+    times = _measured("times.csv")
+    table = times.pivot(index="method", columns="trial", values="seconds")
+    order = [m.name for m in METHODS if m.name in table.index]
+    return table.reindex(order).reset_index().rename_axis(columns=None)
+
+
+@output("fig6_2_scaling.png")
+def figure_6_2_scaling():
+    """Time against sequence length, log-log, with slope-1 and slope-2 guides (measured file)."""
+    table = _measured("scaling.csv")
+    fig = new_figure(9, 5)
+    ax = fig.add_subplot()
+    for method in [m.name for m in METHODS]:
+        part = table[(table["method"] == method) & table["seconds"].notna()]
+        if len(part):
+            ax.loglog(part["n_frames"], part["seconds"], "o-", label=method, markersize=3, linewidth=1)
+    n = np.array([table["n_frames"].min(), table["n_frames"].max()], dtype=float)
+    base = table.loc[table["n_frames"] == table["n_frames"].min(), "seconds"].median()
+    ax.loglog(n, base * n / n[0], "k--", linewidth=0.8, label="linear")
+    ax.loglog(n, base * (n / n[0]) ** 2, "k:", linewidth=0.8, label="quadratic")
+    ax.set_xlabel("frames (120 fps)")
+    ax.set_ylabel("wall time (s)")
+    ax.set_title("Time against length (86_10 prefixes; last point: five trials concatenated), measured by bench_methods.py", fontsize=8)
+    ax.legend(fontsize=6.5, ncols=3, frameon=False)
+    return fig
+
+
+def growth_summary() -> str:
+    """Fitted log-log slope of time against length per method (1 = linear, 2 = quadratic)."""
+    table = _measured("scaling.csv")
+    table["error"] = table["error"].fillna("")
+    lines = []
+    for method in [m.name for m in METHODS]:
+        part = table[(table["method"] == method) & table["seconds"].notna() & (table["seconds"] > 0)]
+        if len(part) >= 2:
+            slope = np.polyfit(np.log(part["n_frames"]), np.log(part["seconds"]), 1)[0]
+            lines.append(f"{method:<26} slope {slope:4.2f} over {part['n_frames'].min()}-{part['n_frames'].max()} frames")
+        skipped = table[(table["method"] == method) & (table["error"] != "")]
+        for row in skipped.itertuples():
+            lines.append(f"{method:<26} {row.n_frames} frames: {row.error}")
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- findings
+
+
+def findings(summary: pd.DataFrame | None = None) -> list[str]:
+    """Plain statements computed from the summary table (the notebook prints them)."""
+    summary = (table_6_2_summary() if summary is None else summary).set_index("method")
+    out = []
+    for group in ("not told K", "told K"):
+        part = summary[summary["told"] == group].sort_values(["f1@1s", "f1@0.5s"], ascending=False)
+        if not len(part):
+            continue
+        best = part.index[0]
+        tied = [m for m in part.index[1:] if (part.loc[m, "f1@1s"], part.loc[m, "f1@0.5s"]) == (part.loc[best, "f1@1s"], part.loc[best, "f1@0.5s"])]
+        out.append(
+            f"best {group} by mean F1 at 1 s (then at 0.5 s): {best} ({part.loc[best, 'preprocessing']}), mean F1 "
+            f"{part.loc[best, 'f1@0.5s']:.2f} at 0.5 s and {part.loc[best, 'f1@1s']:.2f} at 1 s, covering {part.loc[best, 'covering']:.2f}"
+            + (f"; tied with {', '.join(tied)}" if tied else "")
+        )
+    if HELD_OUT in summary.index:
+        h = summary.loc[HELD_OUT]
+        out.append(f"held-out estimate of the project's segmenter (every choice made on the other four trials): mean F1 {h['f1@0.5s']:.2f} at 0.5 s and {h['f1@1s']:.2f} at 1 s")
+    human = summary.loc[HUMAN]
+    out.append(
+        f"two human labellings agree with mean F1 {human['f1@0.5s']:.2f} at 0.5 s and {human['f1@1s']:.2f} at 1 s: "
+        "a reference, not a ceiling (a method may agree with either labelling as well or better)"
+    )
+    for raw, std in (("PCA (text)", "PCA (text), std"), ("GMM (true K)", "GMM (true K), std"), ("KernelCPD (true K), raw", "KernelCPD (true K)")):
+        if raw in summary.index and std in summary.index:
+            out.append(
+                f"standardising, by mean F1 at 1 s: {raw} {summary.loc[raw, 'f1@1s']:.2f} on raw degrees, "
+                f"{summary.loc[std, 'f1@1s']:.2f} on standardised input ({std})"
+            )
+    over = summary[summary["n_found"] > 2 * summary["n_true"]]
+    if len(over):
+        out.append("over-segmenting (mean cuts found more than twice the true number): " + ", ".join(f"{m} ({r['n_found']:.1f})" for m, r in over.iterrows()))
+    return out
+
+
+def failures(table: pd.DataFrame | None = None) -> list[str]:
+    """Runs that raised, with their error (an empty list when every run finished)."""
+    table = table_6_1_benchmark() if table is None else table
+    failed = table[table["error"].fillna("") != ""]
+    return [f"{r.method} on {r.trial}: {r.error}" for r in failed.itertuples()]
+
+
+# ----------------------------------------------------------------------------- measuring
+
+
+def measure_times(trials: tuple[str, ...] = TRIALS, repeats: int = 1) -> pd.DataFrame:
+    """Wall time of every method on every trial (the fastest of ``repeats`` runs); not cached."""
+    rows = []
+    for trial in trials:
+        X = joint_angles(load_trial(trial))
+        labels = load_labels(trial)
+        for method in progress(METHODS, desc=trial):
+            best = min(run_method(method, X, len(labels.cuts), len(labels.behaviours)).seconds for _ in range(repeats))
+            rows.append({"trial": trial, "method": method.name, "seconds": round(best, 3)})
+    return pd.DataFrame(rows)
+
 
 #: Sequence lengths of the scaling study (frames of 86_10, the longest mirrored trial), then
 #: the five trials concatenated.
 SCALING_LENGTHS = (1000, 2000, 4000, 7583)
 
 
-@disk_cached
-def benchmark_runs(trials: tuple[str, ...] = TRIALS) -> tuple[tuple[str, MethodRun], ...]:
-    """``(trial, run)`` for every trial and method (cached: one run serves every output)."""
-    runs = []
-    for trial in trials:
-        X = joint_angles(load_trial(trial))
-        labels = load_labels(trial)
-        for method in METHODS:
-            runs.append((trial, run_method(method, X, len(labels.cuts), len(labels.behaviours))))
-        human = load_labels(trial, "time2state").cuts
-        runs.append((trial, MethodRun(method=HUMAN, cuts=human, seconds=0.0)))
-    return tuple(runs)
-
-
-def _told(name: str) -> str:
-    if name == HUMAN:
-        return "human"
-    method = next(m for m in METHODS if m.name == name)
-    return "told K" if method.told_k else "not told K"
-
-
-@output("table6_1_benchmark.csv")
-def table_6_1_benchmark() -> pd.DataFrame:
-    """Scores of every method on every trial against the Zhou et al. labels."""
-    rows = []
-    for trial, run in benchmark_runs():
-        report = evaluate_trial(trial, run.cuts, method=run.method)
-        row = report.row()
-        rows.append(
-            {
-                "trial": trial,
-                "method": run.method,
-                "told": _told(run.method),
-                "n_true": row["n_true"],
-                "n_found": row["n_found"],
-                "f1@0.5s": round(row["f1@0.5s"], 4),
-                "f1@1s": round(row["f1@1s"], 4),
-                "hausdorff_s": round(report.hausdorff / load_trial(trial).fps, 3),
-                "covering": round(report.covering, 4),
-                "error": run.error,
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-@output("table6_2_benchmark_summary.csv")
-def table_6_2_summary() -> pd.DataFrame:
-    """Mean of each score over the five trials, per method (the README's headline rows)."""
-    table = table_6_1_benchmark()
-    summary = (
-        table.groupby(["told", "method"], sort=False)[["f1@0.5s", "f1@1s", "hausdorff_s", "covering", "n_found", "n_true"]]
-        .mean()
-        .round(3)
-        .reset_index()
-    )
-    return summary
-
-
-@output("fig6_1_benchmark.png")
-def figure_6_1_benchmark():
-    """F1 at 1 s per trial (points) and its mean (bars), methods grouped by what they are told."""
-    table = table_6_1_benchmark()
-    methods = list(dict.fromkeys(table["method"]))
-    groups = [_told(m) for m in methods]
-    colours = {"not told K": "tab:blue", "told K": "tab:orange", "human": "tab:green"}
-    fig = new_figure(9, 4)
-    ax = fig.add_subplot()
-    for x, (method, group) in enumerate(zip(methods, groups)):
-        scores = table.loc[table["method"] == method, "f1@1s"].to_numpy()
-        ax.bar(x, scores.mean(), color=colours[group], alpha=0.5, label=group if group not in groups[:x] else None)
-        ax.plot(np.full(scores.size, x) + np.linspace(-0.2, 0.2, scores.size), scores, "o", color="black", markersize=3)
-    ax.set_xticks(range(len(methods)), methods, rotation=30, ha="right", fontsize=8)
-    ax.set_ylabel("F1 of cuts at a 1 s margin")
-    ax.set_ylim(0, 1.05)
-    ax.set_title("Five CMU subject-86 trials against Zhou et al.'s labels (dots: trials; bars: mean)", fontsize=9)
-    ax.legend(fontsize=8, frameon=False)
-    return fig
-
-
-@output("table6_3_times.csv", exact=False)
-def table_6_3_times() -> pd.DataFrame:
-    """Wall time (s) of every method on every trial (measured; varies between runs)."""
-    rows = [{"trial": trial, "method": run.method, "seconds": round(run.seconds, 3)} for trial, run in benchmark_runs() if run.method != HUMAN]
-    return pd.DataFrame(rows).pivot(index="method", columns="trial", values="seconds").reindex([m.name for m in METHODS]).reset_index()
-
-
-@disk_cached
-def scaling_runs() -> pd.DataFrame:
+def measure_scaling() -> pd.DataFrame:
     """Wall time of every method against sequence length (prefixes of 86_10, then all five
     trials concatenated); methods told K get the number of labelled cuts inside the prefix."""
     longest = joint_angles(load_trial("86_10"))
@@ -137,71 +340,25 @@ def scaling_runs() -> pd.DataFrame:
     n_behaviours = len({s.label for t in TRIALS for s in load_labels(t).segments})
     inputs.append((everything.shape[0], everything, n_cuts, n_behaviours))
     rows = []
-    for n, X, cuts, behaviours in inputs:
+    for n, X, cuts, behaviours in progress(inputs, desc="scaling"):
         for method in METHODS:
             run = run_method(method, X, max(cuts, 1), max(behaviours, 2))
-            rows.append({"method": method.name, "n_frames": n, "seconds": run.seconds if not run.error else np.nan, "error": run.error})
+            rows.append({"method": method.name, "n_frames": n, "seconds": round(run.seconds, 3) if not run.error else np.nan, "error": run.error})
     return pd.DataFrame(rows)
 
 
-@output("fig6_2_scaling.png", exact=False)
-def figure_6_2_scaling():
-    """Time against sequence length, log-log, with slope-1 and slope-2 guides."""
-    table = scaling_runs()
-    fig = new_figure(7, 4.5)
-    ax = fig.add_subplot()
-    for method in [m.name for m in METHODS]:
-        part = table[(table["method"] == method) & table["seconds"].notna()]
-        ax.loglog(part["n_frames"], part["seconds"], "o-", label=method, markersize=4)
-    n = np.array([1000, table["n_frames"].max()])
-    base = table.loc[table["n_frames"] == 1000, "seconds"].median()
-    ax.loglog(n, base * n / 1000, "k--", linewidth=0.8, label="linear")
-    ax.loglog(n, base * (n / 1000) ** 2, "k:", linewidth=0.8, label="quadratic")
-    ax.set_xlabel("frames")
-    ax.set_ylabel("wall time (s)")
-    ax.set_title("Time against length (86_10 prefixes; last point: five trials concatenated)", fontsize=9)
-    ax.legend(fontsize=7, ncols=2, frameon=False)
-    return fig
-
-
-def findings() -> list[str]:
-    """Plain statements computed from the summary table (the notebook prints them)."""
-    summary = table_6_2_summary().set_index("method")
-    table = table_6_1_benchmark()
-    out = []
-    for group in ("not told K", "told K"):
-        part = summary[summary["told"] == group].sort_values("f1@1s", ascending=False)
-        best = part.index[0]
-        out.append(
-            f"best {group}: {best}, mean F1 {part.loc[best, 'f1@0.5s']:.2f} at 0.5 s and {part.loc[best, 'f1@1s']:.2f} at 1 s, "
-            f"covering {part.loc[best, 'covering']:.2f}"
+def readme_table(summary: pd.DataFrame | None = None) -> str:
+    """The README's Results table (markdown) from the summary table; ``tests/test_readme.py``
+    checks the README against the committed CSV."""
+    summary = table_6_2_summary() if summary is None else summary
+    lines = [
+        "| method | told | preprocessing | F1 @ 0.5 s | F1 @ 1 s | F1 @ 1 s (Time2State) | covering | cuts found / true |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, row in summary.iterrows():
+        second = "-" if pd.isna(row["f1@1s_time2state"]) else f"{row['f1@1s_time2state']:.2f}"
+        lines.append(
+            f"| {row['method']} | {row['told']} | {row['preprocessing']} | {row['f1@0.5s']:.2f} | {row['f1@1s']:.2f} | {second} | "
+            f"{row['covering']:.2f} | {row['n_found']:.1f} / {row['n_true']:.1f} |"
         )
-    human = summary.loc[HUMAN]
-    out.append(f"two human labellings agree with F1 {human['f1@0.5s']:.2f} at 0.5 s and {human['f1@1s']:.2f} at 1 s: the ceiling for any method")
-    text, listing = summary.loc["PCA (text)"], summary.loc["PCA (listing)"]
-    out.append(
-        f"the thesis's PCA: text variant F1 {text['f1@1s']:.2f} at 1 s with {text['n_found']:.1f} cuts per trial, "
-        f"listing variant {listing['f1@1s']:.2f} with {listing['n_found']:.1f} (true: {text['n_true']:.1f})"
-    )
-    over = summary[summary["n_found"] > 2 * summary["n_true"]]
-    if len(over):
-        out.append("over-segmenting (more than twice the true number of cuts): " + ", ".join(f"{m} ({r['n_found']:.1f})" for m, r in over.iterrows()))
-    failed = table[table["error"].fillna("") != ""]
-    if len(failed):
-        out.append("failed runs: " + "; ".join(f"{r.method} on {r.trial}: {r.error}" for r in failed.itertuples()))
-    return out
-
-
-def growth_summary() -> str:
-    """Fitted log-log slope of time against length per method (1 = linear, 2 = quadratic)."""
-    table = scaling_runs()
-    lines = []
-    for method in [m.name for m in METHODS]:
-        part = table[(table["method"] == method) & table["seconds"].notna() & (table["seconds"] > 0)]
-        if len(part) >= 2:
-            slope = np.polyfit(np.log(part["n_frames"]), np.log(part["seconds"]), 1)[0]
-            lines.append(f"{method:<20} slope {slope:4.2f} over {part['n_frames'].min()}-{part['n_frames'].max()} frames")
-        skipped = table[(table["method"] == method) & (table["error"] != "")]
-        for row in skipped.itertuples():
-            lines.append(f"{method:<20} {row.n_frames} frames: {row.error}")
     return "\n".join(lines)

@@ -273,6 +273,8 @@ class ChangepointSegmentation:
         Frame rate of the input.
     factor
         Frames of the input per frame searched (``fps / target_fps``).
+    n_frames
+        Number of input frames.
     params
         Every parameter used (a plain dict, for ``segments.json`` and tables).
     """
@@ -284,6 +286,7 @@ class ChangepointSegmentation:
     dropped_columns: np.ndarray
     fps: float
     factor: int
+    n_frames: int
     params: dict[str, Any] = field(default_factory=dict)
 
 
@@ -392,5 +395,6 @@ def segment_changepoints(
         dropped_columns=pre.dropped_columns,
         fps=float(fps),
         factor=pre.factor,
+        n_frames=int(A.shape[0]),
         params=params,
     )

@@ -1,0 +1,492 @@
+"""Beyond the thesis: a label-free segmenter and behaviour classifier, with honest estimates.
+
+The segmenter is :func:`mocaplib.segment_changepoints` (kernel change points on standardised
+features, ``K`` by the elbow of the cost curve); the classifier :func:`mocaplib.segment_behaviours`
+(MMD between segments, agglomerative grouping). Each is scored twice on the five labelled
+subject-86 trials: with its defaults, and *held out* -- every choice made on the other four trials
+(:func:`mocaplib.benchmark.leave_one_trial_out` over :data:`~mocaplib.benchmark.CHANGEPOINT_CANDIDATES`
+and :data:`~mocaplib.benchmark.GROUPING_CANDIDATES`), the fifth scored. No choice reads the
+second labelling (Time2State); it is only scored against.
+
+Outputs (``figures/``):
+
+* ``table7_1_changepoints.csv`` -- per trial: defaults and held-out choice, cuts, F1 at 0.5 s and
+  1 s against Zhou et al., F1 at 1 s against Time2State.
+* ``fig7_1_cost_curves.png`` -- per trial, the optimal cost against ``K`` (scaled to [0, 1]), the
+  elbow's chord, the chosen ``K`` and the true one.
+* ``table7_2_misses.csv`` -- every labelled cut the default segmenter misses at 1 s and every cut
+  it adds, with the behaviours on either side.
+* ``table7_3_behaviours.csv`` -- frame accuracy (Hungarian) and ARI on the five trials, defaults
+  and held out, beside the published ACA, HACA and Vogele et al. accuracies (told K).
+* ``table7_4_behaviours_standins.csv`` -- the same classifier on the Chapter 5 stand-ins, beside
+  the thesis's two classification methods and the principal-angle variant.
+* ``fig7_2_behaviour_classes.png`` -- true and found classes of every frame of the five trials.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pandas as pd
+
+from ..benchmark import (
+    CANDIDATE_MAX_CUTS,
+    CHANGEPOINT_CANDIDATES,
+    GROUPING_CANDIDATES,
+    TRIALS,
+    ChangepointCandidate,
+    GroupingCandidate,
+    leave_one_trial_out,
+)
+from ..cache import disk_cached
+from ..data import load_trial
+from ..evaluation import adjusted_rand, f1_score, frame_accuracy
+from ..features import joint_angles, preprocess
+from ..labels import load_labels
+from ..outputs import output
+from ..plotting import new_figure
+from ..segmentation.behaviours import BehaviourSegmentation, group_segments, segment_behaviours, segment_mmd
+from ..segmentation.changepoints import KERNELS, ChangepointSegmentation, choose_n_cuts, kernel_gram, segment_changepoints
+
+__all__ = [
+    "FPS",
+    "changepoint_curves",
+    "candidate_segmentation",
+    "changepoint_selection",
+    "held_out_cuts",
+    "default_segmentation",
+    "table_7_1_changepoints",
+    "figure_7_1_cost_curves",
+    "table_7_2_misses",
+    "behaviour_results",
+    "table_7_3_behaviours",
+    "table_7_4_behaviours_standins",
+    "figure_7_2_behaviour_classes",
+    "key_numbers",
+    "explain_misses",
+    "behaviour_segments",
+    "standin_results",
+]
+
+#: Frame rate of the CMU trials.
+FPS = 120.0
+
+#: Margins (frames at 120 fps) of the cut F1 scores: 0.5 s and 1 s.
+HALF_SECOND, ONE_SECOND = 60, 120
+
+
+# ----------------------------------------------------------------------------- segmenter
+
+
+@disk_cached
+def changepoint_curves(trials: tuple[str, ...] = TRIALS) -> dict[tuple[str, str], ChangepointSegmentation]:
+    """One solve per trial and kernel, ``K = 0 .. 20``: every candidate reads its cuts from these."""
+    out = {}
+    for trial in trials:
+        X = joint_angles(load_trial(trial))
+        for kernel in KERNELS:
+            out[(trial, kernel)] = segment_changepoints(X, kernel=kernel, max_cuts=CANDIDATE_MAX_CUTS)
+    return out
+
+
+def candidate_segmentation(trial: str, candidate: ChangepointCandidate) -> ChangepointSegmentation:
+    """The segmentation ``candidate`` gives on ``trial`` (its rule read off the cached curve).
+
+    The elbow rule with ``max_cuts = m`` reads the curve up to ``K = m``; the penalty rule reads
+    it up to ``K = 12`` (the default ``max_cuts``). Equal to calling
+    :func:`mocaplib.segment_changepoints` with the candidate's parameters (tested).
+    """
+    curve = changepoint_curves()[(trial, candidate.kernel)]
+    if candidate.rule == "elbow":
+        m = int(candidate.parameter)
+        K = choose_n_cuts(curve.costs[: m + 1], rule="elbow")
+        params = dict(curve.params, max_cuts=m, rule="elbow")
+    else:
+        m = 12
+        K = choose_n_cuts(curve.costs[: m + 1], rule="penalty", penalty=candidate.parameter)
+        params = dict(curve.params, max_cuts=m, rule="penalty", penalty=float(candidate.parameter))
+    return dataclasses.replace(curve, cuts=curve.cuts_by_k[K], n_cuts=K, costs=curve.costs[: m + 1], cuts_by_k=curve.cuts_by_k[: m + 1], params=params)
+
+
+def _cut_scores(trial: str, cuts: np.ndarray) -> tuple[float, float]:
+    true = load_labels(trial).cuts
+    return f1_score(true, cuts, ONE_SECOND), f1_score(true, cuts, HALF_SECOND)
+
+
+@disk_cached
+def changepoint_selection(trials: tuple[str, ...] = TRIALS) -> dict[str, ChangepointCandidate]:
+    """Per trial, the candidate chosen on the other trials (mean F1 at 1 s, then at 0.5 s, vs Zhou)."""
+    return leave_one_trial_out(trials, CHANGEPOINT_CANDIDATES, lambda t, c: _cut_scores(t, candidate_segmentation(t, c).cuts))
+
+
+def held_out_cuts(trial: str) -> np.ndarray:
+    """Cuts of ``trial`` by the configuration chosen without it."""
+    return candidate_segmentation(trial, changepoint_selection()[trial]).cuts
+
+
+def default_segmentation(trial: str) -> ChangepointSegmentation:
+    """:func:`mocaplib.segment_changepoints` with its defaults on ``trial`` (from the cached curve)."""
+    return candidate_segmentation(trial, CHANGEPOINT_CANDIDATES[0])
+
+
+@output("table7_1_changepoints.csv")
+def table_7_1_changepoints() -> pd.DataFrame:
+    """Defaults and held-out choice per trial, F1 against both labellings."""
+    rows = []
+    for trial in TRIALS:
+        zhou = load_labels(trial).cuts
+        t2s = load_labels(trial, "time2state").cuts
+        fixed = default_segmentation(trial)
+        chosen = changepoint_selection()[trial]
+        held = candidate_segmentation(trial, chosen)
+        rows.append(
+            {
+                "trial": trial,
+                "n_true": zhou.size,
+                "fixed_n_found": fixed.n_cuts,
+                "fixed_f1@0.5s": round(f1_score(zhou, fixed.cuts, HALF_SECOND), 4),
+                "fixed_f1@1s": round(f1_score(zhou, fixed.cuts, ONE_SECOND), 4),
+                "fixed_f1@1s_time2state": round(f1_score(t2s, fixed.cuts, ONE_SECOND), 4),
+                "held_out_choice": chosen.label(),
+                "held_out_n_found": held.n_cuts,
+                "held_out_f1@0.5s": round(f1_score(zhou, held.cuts, HALF_SECOND), 4),
+                "held_out_f1@1s": round(f1_score(zhou, held.cuts, ONE_SECOND), 4),
+                "held_out_f1@1s_time2state": round(f1_score(t2s, held.cuts, ONE_SECOND), 4),
+            }
+        )
+    table = pd.DataFrame(rows)
+    mean = {c: (round(table[c].mean(), 4) if c not in ("trial", "held_out_choice") else "") for c in table.columns}
+    mean["trial"] = "mean"
+    return pd.concat([table, pd.DataFrame([mean])], ignore_index=True)
+
+
+@output("fig7_1_cost_curves.png")
+def figure_7_1_cost_curves():
+    """Per trial: the scaled optimal cost against K, the elbow's chord, the chosen and the true K."""
+    fig = new_figure(11, 5.2)
+    axes = fig.subplots(2, 3).ravel()
+    for ax, trial in zip(axes, TRIALS):
+        seg = default_segmentation(trial)
+        c = seg.costs
+        y = (c - c[-1]) / (c[0] - c[-1])
+        K = np.arange(c.size)
+        true_k = load_labels(trial).cuts.size
+        ax.plot(K, y, "o-", color="tab:blue", markersize=3, label="optimal cost (scaled)")
+        ax.plot([0, K[-1]], [1, 0], ":", color="grey", linewidth=1, label="chord")
+        ax.plot(seg.n_cuts, y[seg.n_cuts], "s", color="tab:red", markersize=8, fillstyle="none", label=f"elbow: K = {seg.n_cuts}")
+        ax.axvline(true_k, color="tab:green", linestyle="--", linewidth=1, label=f"labelled: K = {true_k}")
+        f1 = f1_score(load_labels(trial).cuts, seg.cuts, ONE_SECOND)
+        ax.set_title(f"{trial}: F1@1s {f1:.2f}", fontsize=9)
+        ax.set_xlabel("K (cuts)", fontsize=8)
+        ax.set_ylabel("scaled cost", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6.5, frameon=False)
+    axes[-1].axis("off")
+    axes[-1].text(
+        0.0,
+        0.5,
+        "Cosine kernel on standardised joint angles at 30 fps;\n"
+        "the elbow is the K farthest below the chord\n"
+        "from (0, 1) to (12, 0).",
+        fontsize=8,
+        va="center",
+    )
+    return fig
+
+
+def _behaviour_at(labels, frame: int) -> str:
+    for s in labels.segments:
+        if s.first <= frame <= s.last:
+            return s.label
+    return labels.segments[-1].label
+
+
+@output("table7_2_misses.csv")
+def table_7_2_misses() -> pd.DataFrame:
+    """Every labelled cut the default segmenter misses at 1 s, and every cut it adds."""
+    rows = []
+    for trial in TRIALS:
+        labels = load_labels(trial)
+        true = labels.cuts
+        found = default_segmentation(trial).cuts
+        for kind, these, others in (("missed", true, found), ("extra", found, true)):
+            for frame in these:
+                gaps = np.abs(others - frame)
+                matched = _matched(true, found, frame, kind)
+                if matched:
+                    continue
+                nearest = int(others[np.argmin(gaps)]) if others.size else -1
+                rows.append(
+                    {
+                        "trial": trial,
+                        "kind": kind,
+                        "frame": int(frame),
+                        "time_s": round(frame / FPS, 2),
+                        "before": _behaviour_at(labels, int(frame)),
+                        "after": _behaviour_at(labels, int(frame) + 1),
+                        "nearest_other": nearest,
+                        "offset_s": round((nearest - int(frame)) / FPS, 2) if nearest >= 0 else np.nan,
+                    }
+                )
+    return pd.DataFrame(rows, columns=["trial", "kind", "frame", "time_s", "before", "after", "nearest_other", "offset_s"])
+
+
+def _matched(true: np.ndarray, found: np.ndarray, frame: int, kind: str) -> bool:
+    """Whether ``frame`` (a true cut if ``kind == "missed"``, else a found one) is in the optimal
+    one-to-one matching at 1 s (the F1's matching: earliest compatible pairs in time order)."""
+    i = j = 0
+    pairs = []
+    while i < true.size and j < found.size:
+        if abs(int(true[i]) - int(found[j])) < ONE_SECOND:
+            pairs.append((int(true[i]), int(found[j])))
+            i += 1
+            j += 1
+        elif found[j] < true[i]:
+            j += 1
+        else:
+            i += 1
+    side = 0 if kind == "missed" else 1
+    return any(p[side] == frame for p in pairs)
+
+
+# ----------------------------------------------------------------------------- behaviours
+
+
+def _grouping_scores(truth: np.ndarray, result: BehaviourSegmentation) -> tuple[float, float]:
+    return frame_accuracy(truth, result.frame_classes), adjusted_rand(truth, result.frame_classes)
+
+
+def _group(X: np.ndarray, seg: ChangepointSegmentation, distances: np.ndarray, g: GroupingCandidate) -> BehaviourSegmentation:
+    classes, cut = group_segments(distances, linkage=g.linkage, threshold=g.threshold, threshold_rule=g.threshold_rule)
+    lengths = np.diff(np.concatenate(([0], seg.cuts, [X.shape[0]])))
+    params = dict(seg.params, linkage=g.linkage, threshold=g.threshold, threshold_rule=g.threshold_rule)
+    return BehaviourSegmentation(
+        cuts=seg.cuts,
+        segment_classes=classes,
+        frame_classes=np.repeat(classes, lengths),
+        n_classes=int(classes.max()) + 1,
+        distances=distances,
+        cut_distance=cut,
+        segmentation=seg,
+        params=params,
+    )
+
+
+def _distances(X: np.ndarray, seg: ChangepointSegmentation) -> np.ndarray:
+    pre = preprocess(X, fps=FPS, target_fps=seg.params["target_fps"])
+    bounds = np.concatenate(([0], seg.cuts // seg.factor, [pre.X.shape[0]])).astype(int)
+    return segment_mmd(kernel_gram(pre.X, seg.params["kernel"]), bounds)
+
+
+@disk_cached
+def behaviour_results(trials: tuple[str, ...] = TRIALS) -> dict[str, dict[str, object]]:
+    """Per trial: the defaults' result, and the held-out result (segmenter and grouping chosen on
+    the other trials, nested: the grouping is chosen on the segments the held-out segmenter
+    choice gives on the training trials)."""
+    data = {t: joint_angles(load_trial(t)) for t in trials}
+    truth = {t: load_labels(t).frame_classes() for t in trials}
+    selection = changepoint_selection(trials)
+    cache: dict[tuple[str, ChangepointCandidate], tuple[ChangepointSegmentation, np.ndarray]] = {}
+
+    def segments(t: str, c: ChangepointCandidate):
+        if (t, c) not in cache:
+            seg = candidate_segmentation(t, c)
+            cache[(t, c)] = (seg, _distances(data[t], seg))
+        return cache[(t, c)]
+
+    out: dict[str, dict[str, object]] = {}
+    for held in trials:
+        seg_choice = selection[held]
+
+        def score(t: str, g: GroupingCandidate, c: ChangepointCandidate = seg_choice) -> tuple[float, float]:
+            seg, D = segments(t, c)
+            return _grouping_scores(truth[t], _group(data[t], seg, D, g))
+
+        grouping = leave_one_trial_out(trials, GROUPING_CANDIDATES, score)[held]
+        seg, D = segments(held, seg_choice)
+        fixed = segment_behaviours(data[held], segmentation=default_segmentation(held))
+        out[held] = {
+            "fixed": fixed,
+            "held_out": _group(data[held], seg, D, grouping),
+            "held_out_segmenter": seg_choice,
+            "held_out_grouping": grouping,
+        }
+    return out
+
+
+@output("table7_3_behaviours.csv")
+def table_7_3_behaviours() -> pd.DataFrame:
+    """Frame accuracy and ARI on the five trials (not told K) beside published methods (told K)."""
+    from .ch5 import PUBLISHED_FRAME_ACCURACY
+
+    results = behaviour_results()
+    rows = []
+    for trial in TRIALS:
+        labels = load_labels(trial)
+        truth = labels.frame_classes()
+        fixed, held = results[trial]["fixed"], results[trial]["held_out"]
+        rows.append(
+            {
+                "trial": trial,
+                "n_true_behaviours": len(labels.behaviours),
+                "fixed_classes": fixed.n_classes,
+                "fixed_accuracy": round(frame_accuracy(truth, fixed.frame_classes), 3),
+                "fixed_ari": round(adjusted_rand(truth, fixed.frame_classes), 3),
+                "held_out_choice": results[trial]["held_out_grouping"].label(),
+                "held_out_classes": held.n_classes,
+                "held_out_accuracy": round(frame_accuracy(truth, held.frame_classes), 3),
+                "held_out_ari": round(adjusted_rand(truth, held.frame_classes), 3),
+                **{f"{name}_accuracy": acc[trial] for name, acc in PUBLISHED_FRAME_ACCURACY.items()},
+            }
+        )
+    table = pd.DataFrame(rows)
+    mean = {c: (round(table[c].mean(), 3) if c not in ("trial", "held_out_choice") else "") for c in table.columns}
+    mean["trial"] = "mean"
+    return pd.concat([table, pd.DataFrame([mean])], ignore_index=True)
+
+
+@disk_cached
+def standin_results() -> dict[str, BehaviourSegmentation]:
+    """The classifier with its defaults on the two Chapter 5 stand-ins."""
+    from .ch5 import standin
+
+    return {name: segment_behaviours(standin(name).features) for name in ("table5_1", "table5_3")}
+
+
+@output("table7_4_behaviours_standins.csv")
+def table_7_4_behaviours_standins() -> pd.DataFrame:
+    """The classifier on the stand-ins beside Chapter 5's methods (thesis defaults)."""
+    from .ch5 import classify, standin
+
+    rows = []
+    for name, ours in standin_results().items():
+        st = standin(name)
+        entries = [("segment_behaviours", ours.cuts, ours.frame_classes, ours.n_classes)]
+        for method in ("error_change", "pc_composition", "principal_angles"):
+            r = classify(name, method)
+            entries.append((method, r.cuts, r.frame_classes, int(r.n_classes)))
+        for method, cuts, classes, n_classes in entries:
+            rows.append(
+                {
+                    "standin": name,
+                    "method": method,
+                    "n_true_classes": int(np.unique(st.frame_classes).size),
+                    "n_found_classes": n_classes,
+                    "n_true_cuts": st.cuts.size,
+                    "n_found_cuts": int(np.asarray(cuts).size),
+                    "cut_f1_1s": round(f1_score(st.cuts, cuts, ONE_SECOND), 3),
+                    "frame_accuracy": round(frame_accuracy(st.frame_classes, classes), 3),
+                    "ari": round(adjusted_rand(st.frame_classes, classes), 3),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+@output("fig7_2_behaviour_classes.png")
+def figure_7_2_behaviour_classes():
+    """True classes and found classes (defaults, held out) of every frame of the five trials."""
+    import matplotlib
+
+    from .ch5 import matched_colours
+
+    results = behaviour_results()
+    tab10 = matplotlib.colormaps["tab10"].colors
+    fig = new_figure(11, 6.2)
+    axes = fig.subplots(len(TRIALS), 1)
+    for ax, trial in zip(axes, TRIALS):
+        labels = load_labels(trial)
+        truth = labels.frame_classes() + 1
+        true_colours = {int(c): matplotlib.colors.to_hex(tab10[(int(c) - 1) % len(tab10)]) for c in np.unique(truth)}
+        rows = [("true", truth, true_colours)]
+        for key, name in (("fixed", "defaults"), ("held_out", "held out")):
+            found = results[trial][key].frame_classes
+            rows.append((name, found, matched_colours(truth, found)))
+        for y, (_, classes, colours) in enumerate(rows):
+            rgb = np.array([matplotlib.colors.to_rgb(colours[int(c)]) for c in classes])
+            ax.imshow(rgb[None, :, :], aspect="auto", extent=(0.5, truth.size + 0.5, y + 0.4, y - 0.4), interpolation="nearest")
+        for c in labels.cuts:
+            ax.axvline(c + 0.5, color="black", linewidth=0.6, linestyle="--")
+        ax.set_ylim(len(rows) - 0.5, -0.5)
+        ax.set_yticks(range(len(rows)), [r[0] for r in rows], fontsize=7)
+        ax.set_xlim(0.5, truth.size + 0.5)
+        ax.tick_params(axis="x", labelsize=7)
+        names = ", ".join(labels.behaviours)
+        ax.set_title(f"{trial} ({names})", fontsize=8)
+    axes[-1].set_xlabel("frame (120 fps); found classes coloured by their Hungarian match, grey = unmatched; dashed: labelled cuts", fontsize=8)
+    return fig
+
+
+def key_numbers() -> dict[str, float]:
+    """The means the notebook and README quote (read from the tables above)."""
+    cp = table_7_1_changepoints().set_index("trial").loc["mean"]
+    beh = table_7_3_behaviours().set_index("trial").loc["mean"]
+    return {
+        "fixed_f1_1s": float(cp["fixed_f1@1s"]),
+        "fixed_f1_half": float(cp["fixed_f1@0.5s"]),
+        "fixed_f1_1s_time2state": float(cp["fixed_f1@1s_time2state"]),
+        "held_out_f1_1s": float(cp["held_out_f1@1s"]),
+        "held_out_f1_half": float(cp["held_out_f1@0.5s"]),
+        "held_out_f1_1s_time2state": float(cp["held_out_f1@1s_time2state"]),
+        "fixed_accuracy": float(beh["fixed_accuracy"]),
+        "fixed_ari": float(beh["fixed_ari"]),
+        "held_out_accuracy": float(beh["held_out_accuracy"]),
+        "held_out_ari": float(beh["held_out_ari"]),
+    }
+
+
+def explain_misses() -> list[str]:
+    """One sentence per trial: what the default segmenter misses at 1 s and what the cost curve
+    says about it (computed from the segmentations for every K, not written by hand)."""
+    misses = table_7_2_misses()
+    out = []
+    for trial in TRIALS:
+        labels = load_labels(trial)
+        seg = default_segmentation(trial)
+        rows = misses[misses["trial"] == trial]
+        if not len(rows):
+            out.append(f"{trial}: every labelled cut has a found cut within 1 s and no cut is extra (K = {seg.n_cuts}, labelled {labels.cuts.size}).")
+            continue
+        parts = []
+        for row in rows.itertuples():
+            if row.kind == "missed":
+                first_k = next((k for k, cuts in enumerate(seg.cuts_by_k) if cuts.size and np.abs(cuts - row.frame).min() < ONE_SECOND), None)
+                segment = next(s for s in labels.segments if s.last == row.frame)
+                following = next(s for s in labels.segments if s.first == row.frame + 1)
+                where = (
+                    f"a cut within 1 s of it first appears in the optimal partition with K = {first_k}"
+                    if first_k is not None
+                    else "no partition with up to 12 cuts has a cut within 1 s of it"
+                )
+                parts.append(
+                    f"misses the labelled cut at frame {row.frame} ({row.before} for {segment.n_frames / FPS:.1f} s, then "
+                    f"{row.after} for {following.n_frames / FPS:.1f} s): the elbow chose K = {seg.n_cuts}, and {where}"
+                )
+            else:
+                parts.append(f"adds a cut at frame {row.frame}, inside the labelled {row.before} segment ({abs(row.offset_s):.1f} s from the nearest labelled cut)")
+        out.append(f"{trial}: " + "; ".join(parts) + ".")
+    return out
+
+
+def behaviour_segments(trial: str) -> pd.DataFrame:
+    """The default classifier's segments of ``trial``: frames, class found, and the labelled
+    behaviour covering most of the segment (with its share of the segment's frames)."""
+    result = behaviour_results()[trial]["fixed"]
+    labels = load_labels(trial).frame_labels()
+    ends = np.append(result.cuts, labels.size)
+    firsts = np.concatenate(([1], result.cuts + 1))
+    rows = []
+    for k, (a, b) in enumerate(zip(firsts, ends)):
+        names, counts = np.unique(labels[a - 1 : b], return_counts=True)
+        top = int(np.argmax(counts))
+        rows.append(
+            {
+                "segment": k + 1,
+                "first": int(a),
+                "last": int(b),
+                "class_found": int(result.segment_classes[k]),
+                "labelled_behaviour": str(names[top]),
+                "share": round(float(counts[top] / counts.sum()), 2),
+            }
+        )
+    return pd.DataFrame(rows)

@@ -1,0 +1,115 @@
+"""Chapters 6 and 7 on the real trials: the benchmark, the label-free segmenter and classifier.
+
+Every expensive result comes from ``mocaplib.cache.disk_cached`` functions, computed once per
+test session and shared with the notebooks' kernels. Scores are checked against the project's
+stated targets with tolerances; structure (rows, preprocessing, held-out independence) exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import mocaplib
+from mocaplib.benchmark import CHANGEPOINT_CANDIDATES, METHODS, TRIALS
+from mocaplib.chapters import ch6, ch7
+
+
+@pytest.fixture(scope="module")
+def summary() -> pd.DataFrame:
+    return ch6.table_6_2_summary().set_index("method")
+
+
+def test_benchmark_has_every_method_with_its_preprocessing(summary):
+    table = ch6.table_6_1_benchmark()
+    assert list(table.columns[:4]) == ["trial", "method", "told", "preprocessing"]
+    expected = {m.name for m in METHODS} | {ch6.HELD_OUT, ch6.HUMAN}
+    assert set(table["method"]) == expected and len(table) == len(expected) * len(TRIALS)
+    assert (table["error"].fillna("") == "").all(), ch6.failures(table)
+    assert summary.loc["changepoints (fixed)", "preprocessing"] == "standardised, 30 fps"
+    assert summary.loc[ch6.HELD_OUT, "told"] == "not told K"
+
+
+def test_standardising_helps_the_kernel_method_told_k(summary):
+    assert summary.loc["KernelCPD (true K)", "f1@1s"] > summary.loc["KernelCPD (true K), raw", "f1@1s"] + 0.1
+
+
+def test_segmenter_meets_its_targets_on_the_five_trials(summary):
+    numbers = ch7.key_numbers()
+    assert numbers["fixed_f1_1s"] >= 0.95
+    assert numbers["held_out_f1_1s"] >= 0.94
+    assert numbers["fixed_f1_half"] >= 0.80 and numbers["held_out_f1_half"] >= 0.80
+    assert numbers["fixed_f1_1s_time2state"] >= 0.90
+    # the benchmark rows are the same numbers
+    assert summary.loc["changepoints (fixed)", "f1@1s"] == pytest.approx(numbers["fixed_f1_1s"], abs=1e-3)
+    assert summary.loc[ch6.HELD_OUT, "f1@1s"] == pytest.approx(numbers["held_out_f1_1s"], abs=1e-3)
+
+
+def test_defaults_read_off_the_cached_curve_equal_a_direct_call():
+    X = mocaplib.joint_angles(mocaplib.load_trial("86_09"))
+    direct = mocaplib.segment_changepoints(X)
+    cached = ch7.default_segmentation("86_09")
+    np.testing.assert_array_equal(direct.cuts, cached.cuts)
+    np.testing.assert_allclose(direct.costs, cached.costs, rtol=1e-9)
+    assert direct.params == cached.params
+
+
+def test_held_out_choice_is_the_best_on_the_other_four_trials():
+    selection = ch7.changepoint_selection()
+    for held in TRIALS:
+        train = [t for t in TRIALS if t != held]
+
+        def mean_scores(c):
+            return tuple(np.mean([ch7._cut_scores(t, ch7.candidate_segmentation(t, c).cuts) for t in train], axis=0))
+
+        best = max(CHANGEPOINT_CANDIDATES, key=lambda c: (mean_scores(c), -CHANGEPOINT_CANDIDATES.index(c)))
+        assert selection[held] == best
+
+
+def test_misses_are_the_unmatched_cuts():
+    misses = ch7.table_7_2_misses()
+    table = ch7.table_7_1_changepoints().set_index("trial")
+    for trial in TRIALS:
+        rows = misses[misses["trial"] == trial]
+        n_true = int(table.loc[trial, "n_true"])
+        n_found = int(table.loc[trial, "fixed_n_found"])
+        tp_from_missed = n_true - int((rows["kind"] == "missed").sum())
+        tp_from_extra = n_found - int((rows["kind"] == "extra").sum())
+        assert tp_from_missed == tp_from_extra
+        f1 = 2 * tp_from_missed / (n_true + n_found)
+        assert f1 == pytest.approx(table.loc[trial, "fixed_f1@1s"], abs=1e-4)
+
+
+def test_behaviour_classifier_scores_and_published_references():
+    table = ch7.table_7_3_behaviours().set_index("trial")
+    mean = table.loc["mean"]
+    assert mean["fixed_accuracy"] >= 0.90 and mean["held_out_accuracy"] >= 0.85
+    assert mean["ACA_accuracy"] == pytest.approx(0.862, abs=1e-3)
+    assert mean["HACA_accuracy"] == pytest.approx(0.848, abs=1e-3)
+    assert mean["Vogele2014_accuracy"] == pytest.approx(0.898, abs=1e-3)
+    results = ch7.behaviour_results()
+    for trial in TRIALS:
+        truth = mocaplib.load_labels(trial).frame_classes()
+        assert table.loc[trial, "fixed_accuracy"] == pytest.approx(mocaplib.frame_accuracy(truth, results[trial]["fixed"].frame_classes), abs=1e-3)
+
+
+def test_standins_classifier_beats_the_thesis_methods_on_frame_accuracy():
+    table = ch7.table_7_4_behaviours_standins()
+    for name, part in table.groupby("standin"):
+        ours = part.loc[part["method"] == "segment_behaviours", "frame_accuracy"].item()
+        thesis = part.loc[part["method"].isin(["error_change", "pc_composition"]), "frame_accuracy"]
+        assert ours > thesis.max(), name
+
+
+def test_times_are_read_from_the_committed_measurement():
+    times = ch6.table_6_3_times()
+    assert list(times.columns) == ["method", *TRIALS]
+    assert set(times["method"]) == {m.name for m in METHODS}
+    assert (times[list(TRIALS)] > 0).all().all()
+    assert "measured" in ch6.measured_machine()
+
+
+def test_findings_name_their_metric():
+    for line in ch6.findings():
+        assert "F1" in line or "cuts found" in line, line
