@@ -32,6 +32,7 @@ import html
 import io
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import matplotlib
 import numpy as np
@@ -68,6 +69,9 @@ GMM_STEPS = (1, 2, 4, 8)
 PANEL_DPI = 80
 
 _COVARIANCE_TYPES = ("diag", "full", "tied", "spherical")
+
+if TYPE_CHECKING:  # scikit-learn loads only when a GMM is fitted
+    from .segmentation.gmm import GMMSegmentation
 
 
 @functools.lru_cache(maxsize=8)
@@ -258,7 +262,7 @@ class GMMView:
     n_init: int
     min_duration: int | None
     used_min_duration: int | None
-    result: object
+    result: GMMSegmentation
     frame_labels: np.ndarray
     cuts: np.ndarray
     report: TrialReport
