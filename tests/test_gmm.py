@@ -158,16 +158,20 @@ def test_fewer_frames_than_dimensions():
         segment_gmm(X, 2)
 
 
-def test_constant_column_raises_unless_dropped():
+def test_constant_column_is_dropped_by_default_and_raises_when_strict():
     X = blocks([100, 100], dims=3)
     X[:, 1] = 5.0
+    result = segment_gmm(X, 2)
+    assert result.columns.tolist() == [0, 2] and result.dropped_columns.tolist() == [1]
+    assert result.means.shape == (2, 2) and result.raw_cuts.tolist() == [100]
+    explicit = segment_gmm(X, 2, constant_columns="drop")  # the explicit spelling still works
+    np.testing.assert_array_equal(explicit.labels, result.labels)
+    assert explicit.dropped_columns.tolist() == [1]
     with pytest.raises(InputError, match=r"constant column.*indices 1"):
-        segment_gmm(X, 2)
-    result = segment_gmm(X, 2, constant_columns="drop")
-    assert result.columns.tolist() == [0, 2] and result.means.shape == (2, 2)
-    assert result.raw_cuts.tolist() == [100]
+        segment_gmm(X, 2, constant_columns="raise")
     with pytest.raises(InputError, match="all columns are constant"):
-        segment_gmm(np.ones((20, 2)), 1, constant_columns="drop")
+        segment_gmm(np.ones((20, 2)), 1)
+    assert segment_gmm(blocks([100, 100], dims=3), 2).dropped_columns.tolist() == []
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
@@ -221,10 +225,17 @@ def test_input_error_is_a_value_error():
 
 
 @pytest.fixture(scope="module")
-def angles_86_01():
-    from mocaplib import joint_angles, load_trial
+def motion_86_01():
+    from mocaplib import load_trial
 
-    return joint_angles(load_trial("86_01"))
+    return load_trial("86_01")
+
+
+@pytest.fixture(scope="module")
+def angles_86_01(motion_86_01):
+    from mocaplib import joint_angles
+
+    return joint_angles(motion_86_01)
 
 
 def test_real_86_01_smoke(angles_86_01):
@@ -232,9 +243,10 @@ def test_real_86_01_smoke(angles_86_01):
 
     X = angles_86_01
     with pytest.raises(InputError, match="6 constant column"):
-        segment_gmm(X, 4)
+        segment_gmm(X, 4, constant_columns="raise")
     result = segment_gmm(X, 4, constant_columns="drop")
     assert result.columns.size == 50 and result.n_components == 4
+    assert result.dropped_columns.size == 6
     assert result.labels.shape == (4579,) and set(np.unique(result.labels)) <= {0, 1, 2, 3}
     assert result.raw_cuts.min() >= 1 and result.raw_cuts.max() <= 4578
     assert np.all(np.diff(result.raw_cuts) > 0)
@@ -245,3 +257,79 @@ def test_real_86_01_smoke(angles_86_01):
     assert np.all(nearest <= 120), nearest
     again = segment_gmm(X, 4, constant_columns="drop")
     np.testing.assert_array_equal(result.labels, again.labels)
+
+
+def test_the_theses_features_work_with_the_defaults(motion_86_01, angles_86_01):
+    """segment_gmm(joint_angles(motion), K): the six constant CMU angles are dropped and named."""
+    from mocaplib.features import joint_angle_channels
+
+    result = segment_gmm(angles_86_01, 4)
+    channels = joint_angle_channels(motion_86_01)
+    names = sorted(channels[i] for i in result.dropped_columns)
+    assert names == sorted(["lclavicle.ry", "lclavicle.rz", "lfingers.rx", "rclavicle.ry", "rclavicle.rz", "rfingers.rx"])
+    np.testing.assert_array_equal(result.labels, segment_gmm(angles_86_01, 4, constant_columns="drop").labels)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"constant_tol": float("nan")}, "constant_tol"),
+        ({"constant_tol": -1.0}, "constant_tol"),
+        ({"constant_tol": "1e-8"}, "constant_tol"),
+        ({"reg_covar": True}, "reg_covar"),
+        ({"reg_covar": float("inf")}, "reg_covar"),
+        ({"tol": float("nan")}, "tol"),
+        ({"random_state": -1}, "random_state"),
+        ({"random_state": 2.5}, "random_state"),
+        ({"random_state": 2**40}, "random_state"),
+        ({"init_params": "banana"}, "init_params"),
+        ({"standardize": "yes"}, "standardize"),
+        ({"progress": "yes"}, "progress"),
+        ({"covariance_type": ["diag"]}, "covariance_type"),
+        ({"constant_columns": ["drop"]}, "constant_columns"),
+    ],
+)
+def test_more_bad_parameters(kwargs, match):
+    with pytest.raises(InputError, match=match):
+        segment_gmm(blocks([50, 50], dims=2), 2, **kwargs)
+
+
+@pytest.mark.parametrize("bic_range", [5, "23", None, (2.0, 3)])
+def test_bic_range_must_be_a_pair_of_integers(bic_range):
+    with pytest.raises(InputError, match="bic_range"):
+        segment_gmm(blocks([50, 50], dims=2), None, bic_range=bic_range)
+
+
+def test_a_singular_fit_is_an_input_error():
+    """reg_covar=0 on frames that do not vary within a component (a held pose)."""
+    X = np.vstack([np.zeros((50, 2)), np.ones((50, 2)) + np.r_[0.0, 1e-3]])
+    X[50:, 1] = np.linspace(0, 1, 50)
+    X[:, 0] = np.r_[np.zeros(50), np.linspace(0, 1, 50)]
+    with pytest.raises(InputError, match="could not be fitted"):
+        segment_gmm(X, 2, reg_covar=0.0)
+
+
+@pytest.mark.parametrize("labels", [5, np.zeros((2, 2)), [0, None]])
+def test_label_helpers_validate(labels):
+    with pytest.raises(InputError):
+        label_changes(labels)
+    with pytest.raises(InputError):
+        merge_short_runs(labels, 2)
+
+
+@pytest.mark.parametrize("min_duration", ["a", 2.5, -1, True])
+def test_merge_short_runs_validates_min_duration(min_duration):
+    with pytest.raises(InputError, match="min_duration"):
+        merge_short_runs([0, 0, 1], min_duration)
+
+
+def test_progress_bar_over_the_bic_sweep(capsys):
+    X = blocks([150, 150, 150], dims=4)
+    quiet = segment_gmm(X, None, bic_range=(2, 4))
+    assert capsys.readouterr().err == ""
+    shown = segment_gmm(X, None, bic_range=(2, 4), progress=True)
+    err = capsys.readouterr().err
+    assert "GMM BIC over K" in err and "3/3" in err
+    np.testing.assert_array_equal(shown.bic, quiet.bic)
+    segment_gmm(X, None, bic_range=(2, 4), progress=None)  # not a terminal here: no bar
+    assert "GMM BIC" not in capsys.readouterr().err

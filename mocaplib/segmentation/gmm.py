@@ -44,7 +44,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import GaussianMixture
 
 from ..errors import InputError
-from ._validation import check_frames
+from ._validation import check_choice, check_flag, check_frames, check_integer, check_labels, check_real
 
 __all__ = [
     "GMMSegmentation",
@@ -62,6 +62,7 @@ DEFAULT_BIC_RANGE = (2, 12)
 LISTING_EM_ITERATIONS = 5
 
 _COVARIANCE_TYPES = ("diag", "full", "tied", "spherical")
+_INIT_PARAMS = ("kmeans", "k-means++", "random", "random_from_data")
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,8 +99,11 @@ class GMMSegmentation:
         is ``(K, n_used)`` for ``"diag"``; for other covariance types scikit-learn's
         ``covariances_``), renumbered like ``labels``.
     columns
-        Indices of the columns of ``X`` that were used (constant columns dropped when
-        ``constant_columns="drop"``).
+        0-based indices of the columns of ``X`` that were used.
+    dropped_columns
+        0-based indices of the columns of ``X`` dropped as constant (``constant_columns="drop"``,
+        the default; empty when none was constant). ``columns`` and ``dropped_columns``
+        together are all the columns of ``X``.
     converged, n_iter, lower_bound
         From the final GaussianMixture fit (``lower_bound`` is the mean per-frame
         log-likelihood of the best initialisation).
@@ -120,6 +124,7 @@ class GMMSegmentation:
     variances: np.ndarray
     weights: np.ndarray
     columns: np.ndarray
+    dropped_columns: np.ndarray
     converged: bool
     n_iter: int
     lower_bound: float
@@ -155,7 +160,7 @@ def label_changes(labels: np.ndarray) -> np.ndarray:
     (``labels`` is indexed from 0 in numpy; frame ``c`` in the thesis's 1-based numbering is
     ``labels[c-1]``, so a change between numpy positions ``c-1`` and ``c`` is a cut after frame c.)
     """
-    labels = np.asarray(labels)
+    labels = check_labels(labels)
     return (np.flatnonzero(labels[1:] != labels[:-1]) + 1).astype(int)
 
 
@@ -168,9 +173,18 @@ def merge_short_runs(labels: np.ndarray, min_duration: int) -> np.ndarray:
     with the same label then fuse. Stops when every run is long enough or only one run is left.
     The label set is not changed otherwise; this is post-processing, not part of the thesis.
 
-    Returns a new array; ``labels`` is not modified.
+    Returns a new array; ``labels`` is not modified. ``min_duration`` ``None``, 0 or 1 changes
+    nothing.
+
+    Raises
+    ------
+    InputError
+        If ``labels`` is not a 1-D array of classes or ``min_duration`` is not ``None`` or an
+        integer >= 0.
     """
-    labels = np.asarray(labels)
+    labels = check_labels(labels)
+    if min_duration is not None:
+        min_duration = check_integer(min_duration, "min_duration", minimum=0)
     if min_duration is None or min_duration <= 1 or labels.size == 0:
         return labels.copy()
     starts = np.concatenate([[0], label_changes(labels)])
@@ -202,15 +216,15 @@ def merge_short_runs(labels: np.ndarray, min_duration: int) -> np.ndarray:
 
 def _check_matrix(X: np.ndarray, constant_columns: str, constant_tol: float) -> tuple[np.ndarray, np.ndarray]:
     X = check_frames(X, min_frames=1, min_dims=1)
+    check_choice(constant_columns, "constant_columns", ("raise", "drop"))
+    constant_tol = check_real(constant_tol, "constant_tol", minimum=0.0)
     scale = np.maximum(1.0, np.abs(X).max(axis=0))
     constant = np.ptp(X, axis=0) <= constant_tol * scale
-    if constant_columns not in ("raise", "drop"):
-        raise InputError(f"constant_columns must be 'raise' or 'drop'; got {constant_columns!r}")
     if constant.any():
         if constant_columns == "raise" or constant.all():
             which = np.flatnonzero(constant)
             shown = ", ".join(map(str, which[:10])) + (" ..." if which.size > 10 else "")
-            hint = " (all columns are constant)" if constant.all() else "; pass constant_columns='drop' to ignore them"
+            hint = " (all columns are constant)" if constant.all() else " (constant_columns='raise'; the default 'drop' ignores them)"
             raise InputError(
                 f"X has {which.size} constant column(s) (indices {shown}): a Gaussian component has no "
                 f"variance there{hint}"
@@ -237,6 +251,8 @@ def _check_k(k: object, n: int, what: str) -> int:
 
 
 def _fit(X, k, *, covariance_type, reg_covar, max_iter, n_init, tol, init_params, random_state):
+    """A fitted GaussianMixture; a failed fit (a component with a singular covariance, e.g.
+    ``reg_covar=0`` on a held pose) is reported as InputError, not as scikit-learn's ValueError."""
     model = GaussianMixture(
         n_components=k,
         covariance_type=covariance_type,
@@ -250,7 +266,13 @@ def _fit(X, k, *, covariance_type, reg_covar, max_iter, n_init, tol, init_params
     with warnings.catch_warnings():
         # The listing's 5 EM iterations never "converge"; convergence is reported in the result.
         warnings.simplefilter("ignore", ConvergenceWarning)
-        model.fit(X)
+        try:
+            model.fit(X)
+        except ValueError as exc:
+            raise InputError(
+                f"the {k}-component mixture could not be fitted ({exc}); expected frames whose used columns "
+                f"vary within every component: increase reg_covar (now {reg_covar:g}) or reduce n_components"
+            ) from None
     return model
 
 
@@ -281,8 +303,9 @@ def segment_gmm(
     bic_range: tuple[int, int] = DEFAULT_BIC_RANGE,
     listing_max_components: int = 10,
     standardize: bool = False,
-    constant_columns: Literal["raise", "drop"] = "raise",
+    constant_columns: Literal["raise", "drop"] = "drop",
     constant_tol: float = 1e-8,
+    progress: bool | None = False,
 ) -> GMMSegmentation:
     """Segment a motion by fitting a Gaussian mixture to its frames (thesis Chapter 4).
 
@@ -330,14 +353,21 @@ def segment_gmm(
         ``True`` centres each column and divides by its standard deviation first; the returned
         ``means``/``variances`` are then in standardised units.
     constant_columns
-        ``"raise"`` (default): a constant column (range <= ``constant_tol`` * max(1, max|x|))
-        raises :class:`~mocaplib.errors.InputError`. ``"drop"``: such columns are ignored and
-        ``columns`` says which were used. The 56 CMU joint angles have six constant columns
-        (rclavicle.ry/rz, rfingers.rx and the left ones) in every subject-86 trial, so real data
-        needs ``"drop"``; with a diagonal covariance they would add the same constant to every
-        component's log-density and not change the labels, but they make the fit degenerate.
+        ``"drop"`` (default): a constant column (range <= ``constant_tol`` * max(1, max|x|)) is
+        ignored; the result's ``columns`` and ``dropped_columns`` say which were used and which
+        dropped. ``"raise"`` (strict): a constant column raises
+        :class:`~mocaplib.errors.InputError`. The 56 CMU joint angles have six constant columns
+        (rclavicle.ry/rz, rfingers.rx and the left ones) in every subject-86 trial, so
+        ``segment_gmm(joint_angles(motion), K)`` works only by dropping them: a Gaussian
+        component has no variance there (with a diagonal covariance they would add the same
+        constant to every component's log-density and not change the labels, but they make the
+        fit degenerate). A matrix whose columns are all constant raises either way.
     constant_tol
-        Relative tolerance of the constant-column test.
+        Relative tolerance of the constant-column test (a finite number >= 0; default 1e-8).
+    progress
+        A progress bar over the K values of the BIC sweep (``tqdm.auto``, via
+        :func:`mocaplib.progress.progress`): ``False`` (default) never, ``True`` always, ``None``
+        only where someone is watching (a terminal or a live notebook). Ignored when K is given.
 
     Returns
     -------
@@ -346,10 +376,12 @@ def segment_gmm(
     Raises
     ------
     InputError
-        X not 2-D, empty, non-finite (NaN/inf), with constant columns (unless dropped), with
-        fewer frames than (used) dimensions; K < 1 or K > number of frames; a bad ``bic_range``,
-        ``min_duration``, ``reg_covar``, ``n_init``, ``max_iter``, ``tol``, ``covariance_type`` or
-        ``n_components`` value.
+        X not 2-D, empty, non-finite (NaN/inf), with constant columns (with
+        ``constant_columns="raise"``) or only constant columns, with fewer frames than (used)
+        dimensions; K < 1 or K > number of frames; a bad ``bic_range``, ``min_duration``,
+        ``reg_covar``, ``n_init``, ``max_iter``, ``tol``, ``covariance_type``, ``init_params``,
+        ``random_state``, ``standardize``, ``constant_tol``, ``progress`` or ``n_components``
+        value; a mixture that cannot be fitted (singular covariance with ``reg_covar=0``).
 
     Notes
     -----
@@ -373,10 +405,8 @@ def segment_gmm(
     result's ``labels``/``raw_cuts`` are those of the last K fitted and ``listing_cuts`` is the
     accumulated list.
     """
-    if covariance_type not in _COVARIANCE_TYPES:
-        raise InputError(f"covariance_type must be one of {', '.join(_COVARIANCE_TYPES)}; got {covariance_type!r}")
-    if not (isinstance(reg_covar, (int, float, np.floating)) and np.isfinite(reg_covar) and reg_covar >= 0):
-        raise InputError(f"reg_covar must be a finite number >= 0; got {reg_covar!r}")
+    check_choice(covariance_type, "covariance_type", _COVARIANCE_TYPES)
+    reg_covar = check_real(reg_covar, "reg_covar", minimum=0.0)
     if min_duration is not None:
         if isinstance(min_duration, bool) or not isinstance(min_duration, (int, np.integer)) or min_duration < 1:
             raise InputError(f"min_duration must be None or a positive integer number of frames; got {min_duration!r}")
@@ -384,9 +414,15 @@ def segment_gmm(
     for name, value in (("n_init", n_init), ("max_iter", max_iter)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise InputError(f"{name} must be a positive integer; got {value!r}")
-    if not (isinstance(tol, (int, float, np.floating)) and np.isfinite(tol) and tol >= 0):
-        raise InputError(f"tol must be a finite number >= 0; got {tol!r}")
+    tol = check_real(tol, "tol", minimum=0.0)
+    check_choice(init_params, "init_params", _INIT_PARAMS)
+    if random_state is not None and not isinstance(random_state, np.random.RandomState):
+        random_state = check_integer(random_state, "random_state (None or a seed)", minimum=0, maximum=2**32 - 1)
+    standardize = check_flag(standardize, "standardize")
+    if progress is not None:
+        progress = check_flag(progress, "progress (True, False or None)")
     Xu, columns = _check_matrix(X, constant_columns, constant_tol)
+    dropped = np.setdiff1d(np.arange(np.shape(X)[1]), columns)
     n = Xu.shape[0]
     if standardize:
         Xu = (Xu - Xu.mean(axis=0)) / Xu.std(axis=0)
@@ -400,13 +436,16 @@ def segment_gmm(
     listing_cuts = None
     if n_components is None or (isinstance(n_components, str) and n_components == "bic"):
         selection = "bic"
-        if len(bic_range) != 2:
+        if isinstance(bic_range, (str, bytes)) or not hasattr(bic_range, "__len__") or len(bic_range) != 2:
             raise InputError(f"bic_range must be (k_min, k_max); got {bic_range!r}")
         lo, hi = (_check_k(k, n, "bic_range bound") for k in bic_range)
         if lo > hi:
             raise InputError(f"bic_range must have k_min <= k_max; got {bic_range!r}")
         candidates = np.arange(lo, hi + 1)
-        models = [_fit(Xu, int(k), **fit) for k in candidates]
+        from ..progress import progress as progress_bar
+
+        sweep = progress_bar(candidates, desc="GMM BIC over K", total=candidates.size, enabled=progress)
+        models = [_fit(Xu, int(k), **fit) for k in sweep]
         bic = np.array([m.bic(Xu) for m in models])
         model = models[int(np.argmin(bic))]
     elif isinstance(n_components, str) and n_components == "listing":
@@ -449,6 +488,7 @@ def segment_gmm(
         variances=model.covariances_ if covariance_type == "tied" else model.covariances_[order],
         weights=model.weights_[order],
         columns=columns,
+        dropped_columns=dropped,
         converged=bool(model.converged_),
         n_iter=int(model.n_iter_),
         lower_bound=float(model.lower_bound_),
