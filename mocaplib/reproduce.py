@@ -23,8 +23,9 @@ from .data import PROJECT_ROOT
 
 NOTEBOOKS_DIR = PROJECT_ROOT / "notebooks"
 
-#: Metadata that papermill/jupyter write and that changes on every run.
-_VOLATILE_NOTEBOOK_KEYS = ("papermill",)
+#: Metadata that papermill/jupyter write and that changes on every run (``widgets``: the state
+#: of live ipywidgets panels, with random model ids).
+_VOLATILE_NOTEBOOK_KEYS = ("papermill", "widgets")
 _VOLATILE_CELL_KEYS = ("papermill", "execution")
 
 
@@ -43,7 +44,33 @@ def strip_volatile_metadata(path: Path) -> None:
         if cell.get("cell_type") == "code" and VOLATILE_TAG in cell.get("metadata", {}).get("tags", []):
             cell["outputs"] = []
             cell["execution_count"] = None
+        if cell.get("cell_type") == "code":
+            cell["outputs"] = merge_streams(cell.get("outputs", []))
     path.write_text(json.dumps(notebook, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+
+
+def merge_streams(outputs: list[dict]) -> list[dict]:
+    """Join consecutive ``stdout`` (or ``stderr``) outputs into one.
+
+    How a kernel splits printed text into messages depends on timing, so the same prints can be
+    stored as one output or several; joined, a rerun stores the same bytes.
+    """
+    merged: list[dict] = []
+    for output in outputs:
+        previous = merged[-1] if merged else None
+        if (
+            output.get("output_type") == "stream"
+            and previous is not None
+            and previous.get("output_type") == "stream"
+            and previous.get("name") == output.get("name")
+        ):
+            text = "".join(previous["text"]) + "".join(output["text"])
+            previous["text"] = text.splitlines(keepends=True)
+        else:
+            if output.get("output_type") == "stream":
+                output = {**output, "text": "".join(output["text"]).splitlines(keepends=True)}
+            merged.append(output)
+    return merged
 
 
 def execute(path: Path) -> float:
@@ -57,7 +84,13 @@ def execute(path: Path) -> float:
 
     start = time.perf_counter()
     papermill.execute_notebook(
-        str(path), str(path), kernel_name="python3", cwd=str(path.parent), progress_bar=False, log_output=False
+        str(path),
+        str(path),
+        kernel_name="python3",
+        cwd=str(path.parent),
+        progress_bar=False,
+        log_output=False,
+        store_widget_state=False,  # live panels: no widget state (random model ids) in the file
     )
     strip_volatile_metadata(path)
     return time.perf_counter() - start
