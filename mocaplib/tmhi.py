@@ -2,21 +2,21 @@
 
 Bradski & Davis, "Motion segmentation and pose recognition with motion history gradients",
 Machine Vision and Applications 13 (2002) 174-184 (the thesis's Appendix A; cited below as
-B&D with their section numbers). The pipeline, per rendered frame k with clock value ``tau_k``:
+B&D, with the section numbers of the thesis's copy, A.2-A.4). The pipeline, per rendered frame k with clock value ``tau_k``:
 
-1. tMHI update (B&D 2.2): silhouette pixels get the current time stamp ``tau_k``; pixels off the
+1. tMHI update (thesis A.2): silhouette pixels get the current time stamp ``tau_k``; pixels off the
    silhouette keep their stamp unless it is older than ``tau_k - duration`` (then 0 = empty).
-2. Motion gradients (B&D 2.2): 3 x 3 Sobel derivatives of the tMHI give the orientation of every
+2. Motion gradients (thesis A.2): 3 x 3 Sobel derivatives of the tMHI give the orientation of every
    pixel's gradient, which points from older to newer stamps, i.e. along the motion (normal flow).
    A gradient is *valid* where the tMHI contrast in the pixel's 3 x 3 neighbourhood
    (max - min) lies in ``[min_delta, max_delta]``: zero contrast is the inside of a silhouette,
    too large a contrast is the silhouette's border with the empty background or a big jump in time.
-3. Global orientation (B&D 3): a recency-weighted mean of the valid orientations, measured as
+3. Global orientation (thesis A.3): a recency-weighted mean of the valid orientations, measured as
    signed angular differences from a reference angle (the peak of an orientation histogram).
-4. Motion segmentation (B&D 4.1): regions of recent history attached to the current silhouette,
+4. Motion segmentation (thesis A.4.1): regions of recent history attached to the current silhouette,
    grown by a flood fill that steps through stamps at most ``seg_thresh`` apart; regions smaller
    than ``min_region_area`` are dropped; each region gets its own weighted orientation.
-5. Pose (B&D 2.1): the seven Hu moments of the current silhouette, matched to labelled examples
+5. Pose (thesis A.2.1): the seven Hu moments of the current silhouette, matched to labelled examples
    by Mahalanobis distance.
 
 Two implementations of 1-3: OpenCV's motion templates (``cv2.motempl`` in
@@ -81,9 +81,12 @@ __all__ = [
     "MotionRegion",
     "run_tmhi",
     "mhi_numpy",
+    "difference_images",
     "update_mhi_numpy",
     "motion_gradient_numpy",
     "global_orientation_numpy",
+    "SegmentationSteps",
+    "segmentation_steps",
     "segment_motion",
     "to_upward_angle",
     "hu_moments",
@@ -190,7 +193,7 @@ class TMHIResult:
 
 @dataclass(frozen=True, eq=False)
 class MotionRegion:
-    """One segmented motion region (B&D 4.1).
+    """One segmented motion region (thesis A.4.1).
 
     ``mask`` is the ``(H, W)`` bool region, ``bbox`` ``(x, y, w, h)`` in pixels, ``centroid``
     ``(column, row)``, ``orientation`` its weighted orientation (degrees, image convention; NaN
@@ -244,7 +247,7 @@ def _bound(clock: np.ndarray | float, duration: float) -> np.ndarray:
 
 
 def update_mhi_numpy(mhi: np.ndarray, silhouette: np.ndarray, timestamp: float, duration: float) -> np.ndarray:
-    """One tMHI update (B&D 2.2), returning a new float32 image.
+    """One tMHI update (thesis A.2), returning a new float32 image.
 
     ``mhi = tau`` where the silhouette is on; ``0`` where it is off and the stored stamp is older
     than ``tau - duration``; unchanged otherwise. Stamps are float32 as in OpenCV, and the bound
@@ -271,6 +274,21 @@ def mhi_numpy(silhouettes: np.ndarray, clock: np.ndarray, duration: float) -> np
     latest = np.maximum.accumulate(stamps, axis=0)
     latest[latest < _bound(clock, duration)[:, None, None]] = 0
     return latest
+
+
+def difference_images(silhouettes: np.ndarray) -> np.ndarray:
+    """Pixels that changed from the previous frame, ``(n, H, W)`` bool (the first frame: none).
+
+    The "layered image differences" from which B&D's earlier MHI was built (thesis Figure A.2):
+    layering these with :func:`mhi_numpy` instead of the silhouettes gives an MHI of where the
+    body *moved*, without its current shape.
+    """
+    f = np.asarray(silhouettes) != 0
+    if f.ndim != 3 or f.shape[0] == 0:
+        raise InputError(f"silhouettes must be (n >= 1, H, W), got shape {f.shape}")
+    out = np.zeros_like(f)
+    out[1:] = f[1:] ^ f[:-1]
+    return out
 
 
 def _pad_edge(images: np.ndarray) -> np.ndarray:
@@ -308,7 +326,7 @@ def _atan2_degrees(dy: np.ndarray, dx: np.ndarray, method: str) -> np.ndarray:
 
 def motion_gradient_numpy(mhi: np.ndarray, min_delta: float, max_delta: float, *, atan: str = "exact"
                           ) -> tuple[np.ndarray, np.ndarray]:
-    """Valid-gradient mask and gradient orientation of tMHIs ``(n, H, W)`` (B&D 2.2).
+    """Valid-gradient mask and gradient orientation of tMHIs ``(n, H, W)`` (thesis A.2).
 
     Choices B&D leave open, made as in OpenCV's ``calcMotionGradient``:
     3 x 3 Sobel derivatives with replicated borders; orientation ``atan2(d/drow, d/dcol)`` in
@@ -366,7 +384,7 @@ def motion_gradient_numpy(mhi: np.ndarray, min_delta: float, max_delta: float, *
 
 def global_orientation_numpy(orientation: np.ndarray, mask: np.ndarray, mhi: np.ndarray, duration: float,
                              *, n_bins: int = HISTOGRAM_BINS, window_deg: float = ANGLE_WINDOW_DEG) -> np.ndarray:
-    """Recency-weighted global orientation of each frame (B&D 3), degrees in [0, 360).
+    """Recency-weighted global orientation of each frame (thesis A.3), degrees in [0, 360).
 
     B&D: ``phi = phi_ref + sum(angDiff(phi(x,y), phi_ref) * w(x,y)) / sum(w(x,y))`` over the valid
     pixels, where ``phi_ref`` is the peak of the orientation histogram and ``w`` the tMHI value
@@ -508,40 +526,96 @@ def run_tmhi(
     )
 
 
-def segment_motion(result: TMHIResult, index: int, silhouette: np.ndarray) -> list[MotionRegion]:
-    """Motion regions attached to the current silhouette at frame ``index`` (B&D 4.1).
+@dataclass(frozen=True, eq=False)
+class SegmentationSteps:
+    """The intermediate images of :func:`segmentation_steps` (B&D; thesis A.4.1), frame ``index``.
+
+    Attributes
+    ----------
+    index
+        Frame index in the :class:`TMHIResult`.
+    silhouette
+        ``(H, W)`` bool, the current silhouette (every pixel of it carries the current stamp).
+    boundary
+        ``(H, W)`` bool, the silhouette's boundary: silhouette pixels with a 4-neighbour off it
+        (step 1: "a boundary pixel of the most recent silhouette").
+    history
+        ``(H, W)`` float32, the tMHI with the current silhouette cleared: the past motion the
+        downfill may follow.
+    seeds
+        ``(H, W)`` bool, the history steps just outside the current silhouette: pixels carrying
+        the previous frame's stamp (step 2: "recent (within dT) motion history steps").
+    fills
+        ``(H, W)`` int32, every downfill found, labelled 1, 2, ... (0 = none); before the size test.
+    fill_areas
+        Area (pixels) of each label of ``fills``, label k at position k - 1.
+    min_region_area
+        The size test used (pixels).
+    regions
+        The fills kept (area at least ``min_region_area``; step 3), largest first, each with its
+        weighted orientation (step 5).
+    """
+
+    index: int
+    silhouette: np.ndarray = field(repr=False)
+    boundary: np.ndarray = field(repr=False)
+    history: np.ndarray = field(repr=False)
+    seeds: np.ndarray = field(repr=False)
+    fills: np.ndarray = field(repr=False)
+    fill_areas: tuple[int, ...]
+    min_region_area: int
+    regions: tuple[MotionRegion, ...]
+
+    @property
+    def zeroed(self) -> np.ndarray:
+        """``(H, W)`` bool: the fills too small to keep (B&D: "zero out the area")."""
+        small = [k + 1 for k, area in enumerate(self.fill_areas) if area < self.min_region_area]
+        return np.isin(self.fills, small)
+
+
+def segmentation_steps(result: TMHIResult, index: int, silhouette: np.ndarray) -> SegmentationSteps:
+    """B&D's motion segmentation (4.1; thesis Appendix A.4.1) at frame ``index``, every step kept.
 
     B&D walk round the current silhouette and flood-fill "downwards" from every recent (within
-    dT) history step found just outside it. OpenCV's ``segmentMotion`` fills from every pixel
-    carrying the current stamp, which for a solid rendered body would return the whole body as one
-    region. We therefore give ``cv2.motempl.segmentMotion`` the tMHI with the current silhouette
-    cleared (cleared pixels are protected from the fill) and the *previous* frame's stamp as the
-    seed value: the seeds are the pixels the body left one frame ago, i.e. the steps just outside
-    the current silhouette, and the fill (4-connected, neighbours within ``seg_thresh``) follows
-    each trail back in time. Regions below ``min_region_area`` pixels are dropped (B&D's minimum
-    fill size). Each region's orientation is :func:`cv2.motempl.calcGlobalOrientation` over the
-    region's valid gradients.
+    dT) history step found just outside it, then zero out fills that are too small. OpenCV's
+    ``segmentMotion`` fills from every pixel carrying the current stamp, which for a solid
+    rendered body would return the whole body as one region. We therefore give
+    ``cv2.motempl.segmentMotion`` the tMHI with the current silhouette cleared (cleared pixels are
+    protected from the fill) and the *previous* frame's stamp as the seed value: the seeds are the
+    pixels the body left one frame ago, i.e. the steps just outside the current silhouette, and
+    the fill (4-connected, neighbours within ``seg_thresh``) follows each trail back in time.
+    Fills below ``min_region_area`` pixels are dropped (B&D's minimum fill size). Each region's
+    orientation is :func:`cv2.motempl.calcGlobalOrientation` over the region's valid gradients
+    (NaN with fewer than ``min_valid_pixels``).
 
     ``result`` must come from :func:`run_tmhi` with ``keep_images=True``; ``index`` > 0.
     """
     if result.mhi is None or result.mask is None or result.orientation is None:
-        raise InputError("segment_motion needs a TMHIResult computed with keep_images=True")
+        raise InputError("segmentation_steps needs a TMHIResult computed with keep_images=True")
     if not (1 <= index < result.n_frames):
         raise InputError(f"index must be in [1, {result.n_frames - 1}] (a previous frame is needed), got {index}")
     p = result.params
     sil = np.asarray(silhouette) != 0
     if sil.shape != result.mhi.shape[1:]:
         raise InputError(f"silhouette shape {sil.shape} does not match the tMHI {result.mhi.shape[1:]}")
+    padded = np.pad(sil, 1, constant_values=False)
+    inner = padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:]
+    boundary = sil & ~inner
     history = result.mhi[index].copy()
     history[sil] = 0
-    seed = float(np.float32(result.clock[index - 1]))
-    segmask, _ = cv2.motempl.segmentMotion(history, seed, p.seg_thresh)
-    regions = []
+    seed = np.float32(result.clock[index - 1])
+    seeds = (history == seed) & ~sil
+    segmask, _ = cv2.motempl.segmentMotion(history, float(seed), p.seg_thresh)
     labels = np.unique(segmask[segmask > 0])
+    fills = np.zeros(sil.shape, np.int32)
+    areas = []
+    regions = []
     rows, cols = np.indices(sil.shape)
-    for lab in labels:
+    for number, lab in enumerate(labels, start=1):
         region = segmask == lab
+        fills[region] = number
         area = int(region.sum())
+        areas.append(area)
         if area < p.min_region_area:
             continue
         valid = (result.mask[index] != 0) & region
@@ -556,11 +630,21 @@ def segment_motion(result: TMHIResult, index: int, silhouette: np.ndarray) -> li
         regions.append(MotionRegion(mask=region, area=area, bbox=bbox, centroid=(float(c.mean()), float(r.mean())),
                                     orientation=angle, valid_pixels=nv))
     regions.sort(key=lambda reg: -reg.area)
-    return regions
+    return SegmentationSteps(index=index, silhouette=sil, boundary=boundary, history=history, seeds=seeds, fills=fills,
+                             fill_areas=tuple(areas), min_region_area=p.min_region_area, regions=tuple(regions))
+
+
+def segment_motion(result: TMHIResult, index: int, silhouette: np.ndarray) -> list[MotionRegion]:
+    """Motion regions attached to the current silhouette at frame ``index`` (thesis A.4.1).
+
+    The regions of :func:`segmentation_steps` (see there for every step and choice), largest
+    first. ``result`` must come from :func:`run_tmhi` with ``keep_images=True``; ``index`` > 0.
+    """
+    return list(segmentation_steps(result, index, silhouette).regions)
 
 
 # --------------------------------------------------------------------------------------------
-# pose: Hu moments and a Mahalanobis recogniser (B&D 2.1)
+# pose: Hu moments and a Mahalanobis recogniser (thesis A.2.1)
 
 
 def hu_moments(frames: np.ndarray, *, log_scale: bool = True) -> np.ndarray:
@@ -613,7 +697,7 @@ class PoseRecogniser:
 
 
 def fit_pose_recogniser(features: np.ndarray, labels: Sequence[str] | np.ndarray, *, ridge: float = 1e-3) -> PoseRecogniser:
-    """Fit one mean and covariance per class (B&D 2.1's Mahalanobis match).
+    """Fit one mean and covariance per class (thesis A.2.1's Mahalanobis match).
 
     ``ridge`` times the mean of a class's variances is added to its covariance diagonal, so a
     class with few or nearly collinear examples still has an invertible covariance. Classes are
@@ -638,7 +722,12 @@ def fit_pose_recogniser(features: np.ndarray, labels: Sequence[str] | np.ndarray
 
 @dataclass(frozen=True, eq=False)
 class PoseEvaluation:
-    """Held-out evaluation of the pose recogniser (:func:`evaluate_pose_recogniser`)."""
+    """Held-out evaluation of the pose recogniser (:func:`evaluate_pose_recogniser`).
+
+    ``confusion[i, j]`` counts test frames of class ``recogniser.classes[i]`` recognised as
+    class j; ``test_index`` are the rendered frames tested, ``truth`` and ``predicted`` their
+    labelled and recognised classes, ``test_features`` their Hu-moment vectors.
+    """
 
     recogniser: PoseRecogniser
     accuracy: float
@@ -649,6 +738,24 @@ class PoseEvaluation:
     per_class_recall: dict[str, float]
     test_index: np.ndarray = field(repr=False)
     predicted: np.ndarray = field(repr=False)
+    truth: np.ndarray = field(repr=False)
+    test_features: np.ndarray = field(repr=False)
+
+    def median_distances(self) -> np.ndarray:
+        """``(C, C)`` median Mahalanobis distance of the test frames of class i to model j.
+
+        B&D's Table 1 in our setting: one row per tested class, one column per trained model;
+        a recogniser separates the classes well where each row's smallest entry is its own
+        (the diagonal) by a wide margin.
+        """
+        d = self.recogniser.distances(self.test_features)
+        classes = self.recogniser.classes
+        out = np.full((len(classes), len(classes)), np.nan)
+        for i, c in enumerate(classes):
+            rows = self.truth == c
+            if rows.any():
+                out[i] = np.median(d[rows], axis=0)
+        return out
 
 
 def evaluate_pose_recogniser(silhouettes: Silhouettes | Sequence[Silhouettes], labels, *,
@@ -698,7 +805,8 @@ def evaluate_pose_recogniser(silhouettes: Silhouettes | Sequence[Silhouettes], l
     values, counts = np.unique(truth.astype(str), return_counts=True)
     return PoseEvaluation(recogniser=rec, accuracy=acc, chance=float(counts.max() / counts.sum()),
                           n_train=int(train.sum()), n_test=int(test.sum()), confusion=conf,
-                          per_class_recall=recall, test_index=np.flatnonzero(test), predicted=pred)
+                          per_class_recall=recall, test_index=np.flatnonzero(test), predicted=pred,
+                          truth=truth, test_features=feats[test])
 
 
 # --------------------------------------------------------------------------------------------

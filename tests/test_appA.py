@@ -12,12 +12,12 @@ from mocaplib.chapters import appA
 
 @pytest.fixture(scope="module")
 def agreement():
-    return appA.table_A_1_agreement().set_index("quantity")
+    return appA.table_A_beyond_agreement().set_index("quantity")
 
 
 @pytest.fixture(scope="module")
 def separability():
-    return appA.table_A_3_separability()
+    return appA.table_A_beyond_separability()
 
 
 def test_example_frames():
@@ -49,7 +49,7 @@ def test_agreement_table(agreement):
 
 
 def test_pose_table():
-    pose = appA.table_A_2_pose().set_index("views")
+    pose = appA.table_A_beyond_pose().set_index("views")
     assert pose.loc["side", "accuracy"] == pytest.approx(0.700, abs=0.03)
     assert pose.loc["front", "accuracy"] == pytest.approx(0.604, abs=0.03)
     assert pose.loc["side + front", "accuracy"] == pytest.approx(0.859, abs=0.03)
@@ -85,3 +85,71 @@ def test_animation_is_small_and_deterministic(tmp_path):
     with Image.open(a) as im:
         assert im.n_frames == 80
         assert im.size == (360, 132)
+
+
+def test_pose_distance_table_statement():
+    """Paper Table 1 on our data: own model nearest in every row, but not by B&D's factor of ten."""
+    table = appA.table_A_paper1_pose_distances()
+    models = [c for c in table.columns if c.startswith("model_")]
+    for _, row in table.iterrows():
+        own = row[f"model_{row['tested_behaviour']}"]
+        assert own == min(row[m] for m in models)
+    assert (table["own_to_nearest_other"] < 1).all() and (table["own_to_nearest_other"] > 0.1).all()
+    ratio = table.set_index("tested_behaviour")["own_to_nearest_other"]
+    assert ratio["walk"] > 0.95 and ratio["jump"] > 0.9 and ratio.idxmin() == "punch"
+    assert table["own_to_nearest_other"].min() == pytest.approx(0.582, abs=0.03)
+
+
+def test_downfill_steps_on_the_kick_frame():
+    sil, res, k = appA._segment_frame(appA.TRIAL, "leg_kick", appA.downfill_frame())
+    steps = appA.tmhi.segmentation_steps(res, k, sil.frames[k])
+    small = [a for a in steps.fill_areas if a < steps.min_region_area]
+    assert len(steps.fill_areas) == 17 and len(small) == 14 and len(steps.regions) == 3
+    assert steps.zeroed.sum() == sum(small)
+
+
+def test_figure_map_names_every_output_of_the_appendix():
+    from mocaplib.outputs import registry
+
+    mapped = set(appA.figure_map()["file"])
+    registered = {name for name in registry() if name.startswith(("figA_", "tableA_"))}
+    assert mapped == registered | {appA.ANIMATION_NAME}
+    # thesis numbers only where the thesis has the figure; its captions stop at A.5 and skip A.3
+    numbered = {name for name in mapped if name[5].isdigit()}
+    assert {name[:6] for name in numbered} == {"figA_1", "figA_2", "figA_4", "figA_5"}
+
+
+def test_plain_opencv_segmentation_returns_the_whole_body():
+    plain = appA.opencv_plain_segmentation()
+    assert len(plain["region_areas"]) == 1
+    assert plain["silhouette_in_largest"] == plain["silhouette_area"] < plain["region_areas"][0]
+
+
+def test_no_valid_gradient_touches_the_empty_background():
+    import numpy as np
+    from scipy import ndimage
+
+    _, res = appA.arm_sweep_run()
+    empty = res.mhi[-1] == 0
+    next_to_empty = ndimage.binary_dilation(empty, structure=np.ones((3, 3), bool)) & ~empty
+    assert next_to_empty.any() and not (res.mask[-1].astype(bool) & next_to_empty).any()
+
+
+def test_quoted_numbers_match_the_committed_tables():
+    """Numbers the notebook's prose quotes, read back from the committed CSV files."""
+    import pandas as pd
+
+    from mocaplib.outputs import COMMITTED_FIGURES
+
+    distances = pd.read_csv(COMMITTED_FIGURES / "tableA_paper1_pose_distances.csv").set_index("tested_behaviour")
+    ratio = distances["own_to_nearest_other"]
+    assert f"{ratio['walk']:.0f}" == "1" and f"{ratio['punch']:.1f}" == "0.6"  # "ratio about 1", "about 0.6"
+    assert ratio.idxmin() == "punch" and (ratio < 1).all() and (ratio > 0.1).all()
+    agreement = pd.read_csv(COMMITTED_FIGURES / "tableA_beyond_agreement.csv").set_index("quantity")
+    assert agreement.loc["pixel orientation (deg)", "max"] <= 0.01  # "at most 0.01 degree"
+    assert agreement.loc["global orientation, same gradient images (deg)", "max"] <= 1e-3  # "to 1e-3 degree"
+    # "well above chance": every moving-pixel fraction at least double its shifted-label level
+    separability = pd.read_csv(COMMITTED_FIGURES / "tableA_beyond_separability.csv").set_index("signal")
+    for view in ("side", "front"):
+        row = separability.loc[f"tMHI {view}: moving-pixel fraction"]
+        assert row["eta_squared"] > 2 * row["eta_squared_shifted"]

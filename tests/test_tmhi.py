@@ -192,3 +192,42 @@ def test_bad_inputs():
         tmhi.run_tmhi(np.zeros((3, 8, 8)))
     with pytest.raises(InputError):
         tmhi.run_tmhi(np.zeros((3, 8, 8)), [0, 1, 2], backend="cuda")
+
+
+def test_segmentation_steps_seeds_fills_and_size_test():
+    frames, t = moving_squares(n=10, size=(96, 64), shifts=((1, 0), (0, 1)), starts=((5, 5), (60, 5)))
+    r = tmhi.run_tmhi(frames, t, keep_images=True)
+    steps = tmhi.segmentation_steps(r, 9, frames[9])
+    # step 1: the boundary is on the silhouette; step 2: seeds carry the previous stamp, outside it
+    assert steps.boundary.any() and not (steps.boundary & ~frames[9]).any()
+    assert steps.seeds.any() and not (steps.seeds & frames[9]).any()
+    assert np.all(steps.history[steps.seeds] == np.float32(r.clock[8]))
+    # the kept regions are exactly the fills at least min_region_area large, and segment_motion's
+    kept = [a for a in steps.fill_areas if a >= r.params.min_region_area]
+    assert sorted(reg.area for reg in steps.regions) == sorted(kept)
+    assert [reg.area for reg in steps.regions] == [reg.area for reg in tmhi.segment_motion(r, 9, frames[9])]
+    assert not steps.zeroed.any()  # nothing small here ...
+    strict = tmhi.run_tmhi(frames, t, keep_images=True, params=tmhi.TMHIParams(min_region_area=10_000))
+    big = tmhi.segmentation_steps(strict, 9, frames[9])
+    assert big.regions == () and big.zeroed.sum() == sum(big.fill_areas) > 0  # ... everything zeroed here
+
+
+def test_difference_images():
+    frames, _ = moving_squares(n=3, shifts=((1, 0),), starts=((5, 5),))
+    diff = tmhi.difference_images(frames)
+    assert not diff[0].any()
+    np.testing.assert_array_equal(diff[1], frames[1] ^ frames[0])
+    with pytest.raises(InputError):
+        tmhi.difference_images(np.zeros((4, 4)))
+
+
+def test_median_distances_put_each_class_nearest_its_own_model():
+    rng = np.random.default_rng(0)
+    x = np.vstack([rng.normal(0, 1, (50, 3)), rng.normal(8, 1, (50, 3))])
+    y = np.array(["a"] * 50 + ["b"] * 50, dtype=object)
+    rec = tmhi.fit_pose_recogniser(x, y)
+    ev = tmhi.PoseEvaluation(recogniser=rec, accuracy=1.0, chance=0.5, n_train=100, n_test=100,
+                             confusion=np.zeros((2, 2), int), per_class_recall={}, test_index=np.arange(100),
+                             predicted=rec.predict(x), truth=y, test_features=x)
+    d = ev.median_distances()
+    assert d.shape == (2, 2) and d[0, 0] < 3 and d[1, 1] < 3 and d[0, 1] > 5 and d[1, 0] > 5

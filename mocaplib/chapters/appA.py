@@ -1,27 +1,44 @@
 """Appendix A (Bradski & Davis's tMHI) run on silhouettes rendered from the mocap data.
 
-The thesis translates Bradski & Davis (2002) but never runs it. Here every step runs on
-silhouettes of the CMU motions drawn by :mod:`mocaplib.render` (a fixed orthographic camera,
-30 fps, 160 x 120) with :mod:`mocaplib.tmhi` (OpenCV's motion templates and a numpy version).
+The thesis copies Bradski & Davis (2002) as Appendix A and translates it as Appendix B, but
+never runs it. Here every step runs on silhouettes of the CMU motions drawn by
+:mod:`mocaplib.render` (a fixed orthographic camera, 30 fps, 160 x 120) with
+:mod:`mocaplib.tmhi` (OpenCV's motion templates and a numpy version).
 
-Outputs (``figures/``):
+File names follow the thesis's figure numbers where the thesis has the figure (``figA_N_``:
+thesis Figure A.N); ``figA_paperN_`` / ``tableA_paperN_`` rebuild a figure or table of the
+paper that the thesis does not reproduce (numbers as its text, copied in Appendix A, cites
+them); ``figA_beyond_`` / ``tableA_beyond_`` go beyond both. Outputs (``figures/``):
 
-* ``figA_1_mhi_arm.png`` -- B&D Figs. 2/4: successive silhouettes of an upward arm sweep
-  (86_11, right-arm rotation) and the tMHI they build.
-* ``figA_2_tmhi_gradients.png`` -- B&D Figs. 5/6: tMHI, raw gradients, valid-gradient mask and
-  the orientation histogram with the global orientation.
-* ``figA_3_segments_kick.png``, ``figA_4_segments_punch.png`` -- B&D Figs. 8-10: segmented
-  motion regions with their orientation arrows (small) and the global orientation (large) during
-  a kick and a punch of 86_01.
-* ``figA_5_orientation_time.png`` -- global orientation and moving-pixel fraction over the
-  whole of 86_01, under the labelled behaviours, with the PCA error curve for comparison.
-* ``tableA_1_agreement.csv`` -- numpy vs OpenCV on 86_01.
-* ``tableA_2_pose.csv`` -- the Hu-moment / Mahalanobis recogniser on held-out frames.
-* ``tableA_3_separability.csv`` -- how well each per-frame signal separates the labelled
+* ``figA_1_flow.png`` -- thesis Figure A.1 (paper Fig. 1): the processing flow, drawn for this
+  implementation, with the thesis's section numbers and the functions that do each step.
+* ``figA_2_mhi_differences.png`` -- thesis Figure A.2: an MHI built from layered image
+  differences of an upward arm sweep (86_11, right-arm rotation).
+* ``figA_4_tmhi_arm.png`` -- thesis Figure A.4 (paper Fig. 5): successive silhouettes of the
+  same sweep and the tMHI they build.
+* ``figA_5_tmhi_gradients.png`` -- thesis Figure A.5 (paper Fig. 6): tMHI, raw gradients,
+  valid-gradient mask and the orientation histogram with the global orientation.
+* ``figA_paper8_downfill_steps.png`` -- paper Fig. 8: the steps of the downfill segmentation on
+  one frame of a kick of 86_01.
+* ``figA_paper10_segments_kick.png`` -- paper Fig. 10: segmented motion regions with their
+  orientation arrows (small) and the global orientation (large) during a kick of 86_01.
+* ``figA_beyond_segments_punch.png`` -- the same during a punch of 86_01.
+* ``figA_beyond_orientation_time.png`` -- the global orientation (as its horizontal and
+  vertical components) and the moving-pixel fraction over the whole of 86_01, under the
+  labelled behaviours, with the PCA error curve for comparison.
+* ``tableA_paper1_pose_distances.csv`` -- paper Table 1 on our data: median Mahalanobis
+  distance of each behaviour's held-out silhouettes to each behaviour's model.
+* ``tableA_beyond_agreement.csv`` -- numpy vs OpenCV on 86_01.
+* ``tableA_beyond_pose.csv`` -- the Hu-moment / Mahalanobis recogniser on held-out frames.
+* ``tableA_beyond_separability.csv`` -- how well each per-frame signal separates the labelled
   behaviours (tMHI signals vs the PCA projection error and its derivative).
 
 The animation ``figures/animA_tmhi.gif`` (silhouettes beside their tMHI) is not a registered
 output (the registry holds PNG and CSV only); :func:`save_animation` writes it.
+
+Angles shown in the figures are in the usual convention (0 = motion to the right, 90 = up);
+:mod:`mocaplib.tmhi` computes in OpenCV's image convention (90 = down) and
+:func:`mocaplib.tmhi.to_upward_angle` converts.
 """
 
 from __future__ import annotations
@@ -46,26 +63,36 @@ from ..render import Silhouettes, render_silhouettes
 __all__ = [
     "TRIAL",
     "ARM_TRIAL",
+    "FIGURE_MAP",
     "silhouettes",
     "tmhi_run",
     "arm_sweep_frames",
+    "arm_sweep_run",
     "kick_frames",
     "punch_frames",
-    "figure_A_1_mhi_arm",
-    "figure_A_2_tmhi_gradients",
-    "figure_A_3_segments_kick",
-    "figure_A_4_segments_punch",
-    "figure_A_5_orientation_time",
-    "table_A_1_agreement",
-    "table_A_2_pose",
-    "table_A_3_separability",
+    "downfill_frame",
+    "opencv_plain_segmentation",
+    "figure_A_1_flow",
+    "figure_A_2_mhi_differences",
+    "figure_A_4_tmhi_arm",
+    "figure_A_5_tmhi_gradients",
+    "figure_A_paper8_downfill_steps",
+    "figure_A_paper10_segments_kick",
+    "figure_A_beyond_segments_punch",
+    "figure_A_beyond_orientation_time",
+    "table_A_paper1_pose_distances",
+    "table_A_beyond_agreement",
+    "table_A_beyond_pose",
+    "table_A_beyond_separability",
+    "figure_map",
+    "circular_moving_mean",
     "separability_signals",
     "separability_summary",
     "save_animation",
     "ANIMATION_NAME",
 ]
 
-#: The thesis's test motion and the trial with arm movements for Figs. A.2/A.4.
+#: The thesis's test motion and the trial with arm movements for thesis Figs. A.2, A.4, A.5.
 TRIAL = "86_01"
 ARM_TRIAL = "86_11"
 FPS = 30.0
@@ -92,7 +119,7 @@ def silhouettes(trial: str = TRIAL, view: str = "side", frames: tuple[int, int] 
 def tmhi_run(trial: str = TRIAL, view: str = "side", frames: tuple[int, int] | None = None,
              keep_images: bool = False, backend: str = "opencv") -> tmhi.TMHIResult:
     """:func:`mocaplib.tmhi.run_tmhi` on :func:`silhouettes` with the default parameters (cached;
-    the chapter keeps images only for the short labelled segments of Figs. A.8-A.10)."""
+    the chapter keeps images only for the short labelled segments of the kick and punch figures)."""
     return tmhi.run_tmhi(silhouettes(trial, view, frames), params=PARAMS, backend=backend, keep_images=keep_images)
 
 
@@ -167,29 +194,114 @@ def _image_axes(ax, title: str) -> None:
 # figures
 
 
-def _arm_run() -> tuple[Silhouettes, tmhi.TMHIResult]:
+def arm_sweep_run() -> tuple[Silhouettes, tmhi.TMHIResult]:
+    """Silhouettes of the arm sweep (:func:`arm_sweep_frames`, side view, camera fitted to the
+    whole ``right_arm_rotation`` segment) and their tMHI started at the sweep's first frame."""
     low, high = arm_sweep_frames()
-    frames = (low, high)
-    sil = render_silhouettes(_positions(ARM_TRIAL), view="side", fps=FPS,
-                             frames=(_segment(ARM_TRIAL, "right_arm_rotation").first,
-                                     _segment(ARM_TRIAL, "right_arm_rotation").last))
-    keep = (sil.source_frames >= frames[0]) & (sil.source_frames <= frames[1])
+    seg = _segment(ARM_TRIAL, "right_arm_rotation")
+    sil = render_silhouettes(_positions(ARM_TRIAL), view="side", fps=FPS, frames=(seg.first, seg.last))
+    keep = (sil.source_frames >= low) & (sil.source_frames <= high)
     sub = Silhouettes(frames=sil.frames[keep], timestamps=sil.timestamps[keep], source_frames=sil.source_frames[keep],
                       fps=sil.fps, camera=sil.camera, joints_uv=sil.joints_uv[keep], radii=sil.radii, bones=sil.bones)
     return sub, tmhi.run_tmhi(sub, params=PARAMS, keep_images=True)
 
 
-@output("figA_1_mhi_arm.png")
-def figure_A_1_mhi_arm():
-    """Successive silhouettes of an upward arm sweep and the tMHI they build (B&D Figs. 2, 4).
+def _box(ax, x: float, y: float, title: str, detail: str, colour: str, width: float = 2.3, height: float = 0.95) -> None:
+    patch = matplotlib.patches.FancyBboxPatch((x - width / 2, y - height / 2), width, height,
+                                              boxstyle="round,pad=0.04,rounding_size=0.12", fc=colour, ec="0.3", lw=0.8)
+    ax.add_patch(patch)
+    ax.text(x, y + 0.17, title, ha="center", va="center", fontsize=7.6, weight="bold")
+    ax.text(x, y - 0.22, detail, ha="center", va="center", fontsize=6.4, family="monospace", color="0.15")
+
+
+def _link(ax, start: tuple[float, float], end: tuple[float, float], text: str = "") -> None:
+    ax.annotate("", xy=end, xytext=start, arrowprops={"arrowstyle": "-|>", "color": "0.3", "lw": 1.0,
+                                                       "shrinkA": 0, "shrinkB": 0, "mutation_scale": 10})
+    if text:
+        ax.text((start[0] + end[0]) / 2 + 0.05, (start[1] + end[1]) / 2 + 0.1, text, ha="left", va="bottom", fontsize=6.2,
+                color="0.3")
+
+
+@output("figA_1_flow.png")
+def figure_A_1_flow():
+    """Thesis Figure A.1 (paper Fig. 1), drawn for this implementation.
+
+    The processing flow of B&D's method as it runs here: from the mocap data to silhouettes, then
+    the pose branch (Hu moments, Mahalanobis match) and the motion branch (tMHI, gradients, global
+    orientation, segmentation into regions). Each box names the thesis section (Appendix A
+    numbering) and the function of this project that does the step.
+    """
+    fig = new_figure(11, 4.4)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.set_xlim(0, 13.2)
+    ax.set_ylim(0.2, 5.4)
+    ax.set_axis_off()
+    data, pose, motion, out = "#e8e8e8", "#d9e7f5", "#fbe3c8", "#d8efd3"
+    _box(ax, 1.35, 3.0, "CMU trial (ASF + AMC)", "load_trial", data)
+    _box(ax, 4.05, 3.0, "silhouette per frame (A.2)", "render_silhouettes", data)
+    _box(ax, 6.75, 4.55, "Hu moments (A.2.1)", "hu_moments", pose)
+    _box(ax, 9.45, 4.55, "Mahalanobis match (A.2.1)", "PoseRecogniser.distances", pose)
+    _box(ax, 12.05, 4.55, "pose", "PoseRecogniser.predict", out, width=2.1)
+    _box(ax, 6.75, 3.0, "tMHI update (A.2)", "run_tmhi: .mhi", motion)
+    _box(ax, 9.45, 3.0, "gradients + valid mask (A.2)", "run_tmhi: .mask, .orientation", motion)
+    _box(ax, 12.0, 3.0, "global orientation (A.3)", "run_tmhi:\n.global_orientation", out, width=2.1)
+    _box(ax, 9.45, 1.3, "downfill segmentation (A.4.1)", "segmentation_steps", motion)
+    _box(ax, 12.0, 1.3, "region orientations (A.4.1)", "MotionRegion\n.orientation", out, width=2.1)
+    _link(ax, (2.5, 3.0), (2.9, 3.0))
+    _link(ax, (5.2, 3.25), (5.6, 4.4), "shape")
+    _link(ax, (5.2, 3.0), (5.6, 3.0), "stamp")
+    _link(ax, (7.9, 4.55), (8.3, 4.55))
+    _link(ax, (10.6, 4.55), (10.95, 4.55))
+    _link(ax, (7.9, 3.0), (8.3, 3.0))
+    _link(ax, (10.6, 3.0), (10.95, 3.0))
+    _link(ax, (6.75, 2.52), (8.3, 1.45), "tMHI")
+    _link(ax, (9.45, 2.52), (9.45, 1.78))
+    _link(ax, (10.6, 1.3), (10.95, 1.3))
+    ax.text(4.05, 2.3, "(B&D: background subtraction\nof video; here: a virtual camera\ndrawing the skeleton's bones)",
+            ha="center", va="top", fontsize=6.4, color="0.3")
+    ax.set_title("Thesis Figure A.1 (paper Fig. 1): the processing flow as implemented here; section numbers of "
+                 "thesis Appendix A, function names of mocaplib", fontsize=9)
+    return fig
+
+
+@output("figA_2_mhi_differences.png")
+def figure_A_2_mhi_differences():
+    """Thesis Figure A.2: an MHI of the arm sweep built from layered image differences.
+
+    The pixels that changed between consecutive silhouettes (:func:`mocaplib.tmhi.difference_images`)
+    are layered with their time stamps (:func:`mocaplib.tmhi.mhi_numpy`, duration 1 s): the
+    older MHI of B&D's earlier work, which records where the body moved but not its current shape.
+    """
+    sil, res = arm_sweep_run()
+    diff = tmhi.difference_images(sil.frames)
+    mhi = tmhi.mhi_numpy(diff, res.clock, PARAMS.duration)
+    n = sil.n_frames
+    picks = np.linspace(1, n - 1, 4).round().astype(int)
+    fig = new_figure(10, 2.1)
+    axes = fig.subplots(1, 5)
+    for ax, k in zip(axes[:4], picks):
+        ax.imshow(diff[k], cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+        _image_axes(ax, f"difference, frame {sil.source_frames[k]}\n({int(diff[k].sum())} pixels changed)")
+    ax = axes[4]
+    ax.imshow(_tmhi_image(mhi[-1], res.clock[-1], PARAMS.duration), cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+    _image_axes(ax, f"MHI of {n - 1} layered differences\n(brighter = more recent)")
+    fig.suptitle(f"Thesis Figure A.2: an MHI from layered image differences, CMU {ARM_TRIAL} right-arm sweep "
+                 f"(side view, {FPS:g} fps, frames {sil.source_frames[0]}-{sil.source_frames[-1]})", fontsize=9)
+    return fig
+
+
+@output("figA_4_tmhi_arm.png")
+def figure_A_4_tmhi_arm():
+    """Thesis Figure A.4 (paper Fig. 5): successive silhouettes of an upward arm sweep and the
+    tMHI they build.
 
     The tMHI is started at the sweep's first frame, so it holds only the sweep; brighter = more
     recent, as in B&D.
     """
-    sil, res = _arm_run()
+    sil, res = arm_sweep_run()
     n = sil.n_frames
     picks = np.linspace(0, n - 1, 5).round().astype(int)
-    fig = new_figure(10, 2.6)
+    fig = new_figure(10, 2.05)
     axes = fig.subplots(1, 6)
     for ax, k in zip(axes[:5], picks):
         ax.imshow(sil.frames[k], cmap="gray", vmin=0, vmax=1)
@@ -198,15 +310,25 @@ def figure_A_1_mhi_arm():
     ax = axes[5]
     ax.imshow(_tmhi_image(res.mhi[last], res.clock[last], PARAMS.duration), cmap="gray", vmin=0, vmax=1)
     _image_axes(ax, f"tMHI after {n} frames\n(duration {PARAMS.duration:g} s)")
-    fig.suptitle(f"CMU {ARM_TRIAL}, right-arm rotation: an upward sweep of the arm (side view, {FPS:g} fps, "
-                 f"frames {sil.source_frames[0]}-{sil.source_frames[-1]}) layered into a tMHI", fontsize=9)
+    fig.suptitle(f"Thesis Figure A.4: CMU {ARM_TRIAL}, right-arm rotation, an upward sweep of the arm (side view, "
+                 f"{FPS:g} fps, frames {sil.source_frames[0]}-{sil.source_frames[-1]}) layered into a tMHI", fontsize=9)
     return fig
 
 
-@output("figA_2_tmhi_gradients.png")
-def figure_A_2_tmhi_gradients():
-    """tMHI, raw Sobel gradients, valid-gradient mask and global orientation (B&D Figs. 5, 6)."""
-    sil, res = _arm_run()
+def _upward_orientation_image(orientation: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """Orientation image in the usual convention (90 = up), NaN where ``keep`` is false."""
+    return np.where(keep, tmhi.to_upward_angle(orientation), np.nan)
+
+
+@output("figA_5_tmhi_gradients.png")
+def figure_A_5_tmhi_gradients():
+    """Thesis Figure A.5 (paper Fig. 6): tMHI, raw Sobel gradients, valid-gradient mask and the
+    orientation histogram with the global orientation.
+
+    Every angle is drawn in one convention, the usual one (0 = motion to the right, 90 = up):
+    the two colour images, the histogram and the global orientation.
+    """
+    sil, res = arm_sweep_run()
     k = sil.n_frames - 1
     mhi = res.mhi[k]
     dx = cv2.Sobel(mhi, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
@@ -219,43 +341,127 @@ def figure_A_2_tmhi_gradients():
     axes = fig.subplots(1, 4)
     axes[0].imshow(_tmhi_image(mhi, res.clock[k], PARAMS.duration), cmap="gray", vmin=0, vmax=1)
     _image_axes(axes[0], "tMHI")
-    axes[1].imshow(np.where(has_raw, raw, np.nan), cmap=hsv, vmin=0, vmax=360, interpolation="nearest")
+    axes[1].imshow(_upward_orientation_image(raw, has_raw), cmap=hsv, vmin=0, vmax=360, interpolation="nearest")
     _image_axes(axes[1], f"raw gradient orientation\n({int(has_raw.sum())} pixels)")
-    im = axes[2].imshow(np.where(valid, res.orientation[k], np.nan), cmap=hsv, vmin=0, vmax=360, interpolation="nearest")
+    im = axes[2].imshow(_upward_orientation_image(res.orientation[k], valid), cmap=hsv, vmin=0, vmax=360,
+                        interpolation="nearest")
     _image_axes(axes[2], f"valid gradients: contrast in [{PARAMS.min_delta:g}, {PARAMS.max_delta:g}] s\n"
                          f"({int(valid.sum())} pixels)")
-    bar = fig.colorbar(im, ax=axes[2], fraction=0.046)
-    bar.set_label("orientation (deg; image convention, 90 = down)", fontsize=7)
+    bar = fig.colorbar(im, ax=axes[2], fraction=0.046, ticks=[0, 90, 180, 270, 360])
+    bar.set_label("direction of motion (deg; 0 = right, 90 = up)", fontsize=7)
     bar.ax.tick_params(labelsize=7)
-    # orientation histogram (12 bins, as used for the reference angle) and the global direction
     axes[3].remove()
     polar = fig.add_subplot(1, 4, 4, projection="polar")
-    hist = np.bincount(np.clip((res.orientation[k][valid] // 30).astype(int), 0, 11), minlength=12)
-    # draw in the usual convention (90 = up): image angle a -> -a
-    centres = -np.radians(np.arange(12) * 30 + 15)
-    polar.bar(centres, hist, width=np.radians(28), color="lightgray", edgecolor="gray")
-    g = res.global_orientation[k]
-    polar.annotate("", xy=(-np.radians(g), hist.max()), xytext=(0, 0),
+    up = tmhi.to_upward_angle(res.orientation[k][valid])
+    hist, edges = np.histogram(up, bins=12, range=(0.0, 360.0))
+    polar.bar(np.radians(edges[:-1] + 15), hist, width=np.radians(28), color="lightgray", edgecolor="gray")
+    g = tmhi.to_upward_angle(res.global_orientation[k])
+    polar.annotate("", xy=(np.radians(g), hist.max()), xytext=(0, 0),
                    arrowprops={"arrowstyle": "-|>", "color": "tab:red", "lw": 2})
-    polar.set_title(f"orientation histogram; global {tmhi.to_upward_angle(g):.0f} deg (90 = up)", fontsize=8)
+    polar.set_title(f"orientation histogram (valid pixels);\nglobal orientation {g:.0f} deg (red)", fontsize=8)
     polar.tick_params(labelsize=6)
-    fig.suptitle(f"CMU {ARM_TRIAL}, frame {sil.source_frames[k]}: tMHI of the arm sweep, its gradients, the valid mask "
-                 "and the recency-weighted global orientation", fontsize=9)
+    fig.suptitle(f"Thesis Figure A.5: CMU {ARM_TRIAL}, frame {sil.source_frames[k]}: tMHI of the arm sweep, its "
+                 "gradients, the valid mask and the recency-weighted global orientation", fontsize=9)
     return fig
 
 
-def _segments_figure(trial: str, label: str, frames: tuple[int, ...]):
+def _segment_frame(trial: str, label: str, frame: int):
     seg = _segment(trial, label)
     sil = silhouettes(trial, "side", (seg.first, seg.last))
     res = tmhi_run(trial, "side", (seg.first, seg.last), keep_images=True)
-    fig = new_figure(2.6 * len(frames), 2.9)
+    return sil, res, sil.frame_at(frame)
+
+
+def downfill_frame() -> int:
+    """The kick frame whose segmentation is shown step by step: the third of :func:`kick_frames`
+    (the highest foot), where the downfill finds fills of both sizes."""
+    return kick_frames()[2]
+
+
+def _grey_history(res: tmhi.TMHIResult, k: int, sil: np.ndarray) -> np.ndarray:
+    img = _tmhi_image(res.mhi[k], res.clock[k], PARAMS.duration)
+    rgb = np.repeat((0.15 + 0.6 * img)[..., None] * (res.mhi[k] > 0)[..., None], 3, axis=2)
+    rgb[sil] = 1.0
+    return rgb
+
+
+def opencv_plain_segmentation(frame: int | None = None) -> dict[str, object]:
+    """What ``cv2.motempl.segmentMotion`` returns when used as documented, on one kick frame.
+
+    Given the tMHI and the current stamp, OpenCV fills from every pixel carrying the current
+    stamp, i.e. from the whole current silhouette. Returns the areas of the regions it finds
+    (pixels), the silhouette's area and how many silhouette pixels the largest region holds;
+    :func:`mocaplib.tmhi.segmentation_steps` explains the seeding used instead.
+    """
+    sil, res, k = _segment_frame(TRIAL, "leg_kick", downfill_frame() if frame is None else frame)
+    segmask, _ = cv2.motempl.segmentMotion(res.mhi[k], float(res.clock[k]), PARAMS.seg_thresh)
+    labels, areas = np.unique(segmask[segmask > 0], return_counts=True)
+    largest = segmask == labels[np.argmax(areas)] if labels.size else np.zeros_like(sil.frames[k])
+    return {"frame": int(sil.source_frames[k]), "region_areas": tuple(int(a) for a in sorted(areas, reverse=True)),
+            "silhouette_area": int(sil.frames[k].sum()), "silhouette_in_largest": int((largest & sil.frames[k]).sum())}
+
+
+@output("figA_paper8_downfill_steps.png")
+def figure_A_paper8_downfill_steps():
+    """Paper Fig. 8: the downfill segmentation of thesis A.4.1, step by step, on one kick frame.
+
+    (a) the tMHI; (b) step 1: the current silhouette and its boundary; step 2: the recent
+    history steps just outside it (seeds); (c) the downfills from the seeds, with the ones
+    smaller than ``min_region_area`` zeroed out (red); (d) step 3: the stored masks; (e) step 5:
+    the orientation of each mask (yellow) and the global orientation (red).
+    """
+    sil, res, k = _segment_frame(TRIAL, "leg_kick", downfill_frame())
+    steps = tmhi.segmentation_steps(res, k, sil.frames[k])
+    colours = matplotlib.colormaps["tab10"].colors
+    fig = new_figure(12.5, 2.5)
+    axes = fig.subplots(1, 5)
+    axes[0].imshow(_tmhi_image(res.mhi[k], res.clock[k], PARAMS.duration), cmap="gray", vmin=0, vmax=1,
+                   interpolation="nearest")
+    _image_axes(axes[0], "(a) tMHI\n(brighter = more recent)")
+    rgb = np.zeros(sil.frames[k].shape + (3,))
+    rgb[steps.silhouette] = 0.45
+    rgb[steps.boundary] = 1.0
+    rgb[steps.seeds] = matplotlib.colors.to_rgb("tab:cyan")
+    axes[1].imshow(rgb, interpolation="nearest")
+    _image_axes(axes[1], f"(b) silhouette, its boundary (white),\nseeds one step back (cyan, {int(steps.seeds.sum())} px)")
+    rgb = np.repeat((0.25 * (steps.history > 0))[..., None], 3, axis=2)
+    rgb[steps.silhouette] = 0.45
+    for j, reg in enumerate(steps.regions):  # the kept fills, coloured as in (d)
+        rgb[reg.mask] = colours[j % 10]
+    rgb[steps.zeroed] = matplotlib.colors.to_rgb("red")
+    axes[2].imshow(rgb, interpolation="nearest")
+    n_small = sum(a < steps.min_region_area for a in steps.fill_areas)
+    _image_axes(axes[2], f"(c) {len(steps.fill_areas)} downfills; {n_small} below\n{steps.min_region_area} px zeroed out (red)")
+    rgb = np.repeat((0.25 * (steps.history > 0))[..., None], 3, axis=2)
+    rgb[steps.silhouette] = 0.45
+    for j, reg in enumerate(steps.regions):
+        rgb[reg.mask] = colours[j % 10]
+    axes[3].imshow(rgb, interpolation="nearest")
+    _image_axes(axes[3], f"(d) {len(steps.regions)} stored motion masks\n(areas {', '.join(str(r.area) for r in steps.regions)} px)")
+    axes[4].imshow(_grey_history(res, k, sil.frames[k]), interpolation="nearest")
+    for j, reg in enumerate(steps.regions):
+        overlay = np.zeros(reg.mask.shape + (4,))
+        overlay[reg.mask] = (*colours[j % 10], 0.55)
+        axes[4].imshow(overlay, interpolation="nearest")
+        _arrow(axes[4], *reg.centroid, reg.orientation, 4 + np.sqrt(reg.area), "yellow", 1.2)
+    rows, cols = np.nonzero(sil.frames[k])
+    _arrow(axes[4], cols.mean(), rows.mean(), res.global_orientation[k], 25, "tab:red", 2.5)
+    _image_axes(axes[4], "(e) orientation of each mask (yellow)\nand global orientation (red)")
+    fig.suptitle(f"Paper Fig. 8 on our data: the downfill segmentation (thesis A.4.1) step by step, CMU {TRIAL} "
+                 f"leg kick, frame {sil.source_frames[k]} (side view; dT = {PARAMS.seg_thresh:g} s)", fontsize=9)
+    return fig
+
+
+def _segments_figure(trial: str, label: str, frames: tuple[int, ...], title: str):
+    seg = _segment(trial, label)
+    sil = silhouettes(trial, "side", (seg.first, seg.last))
+    res = tmhi_run(trial, "side", (seg.first, seg.last), keep_images=True)
+    fig = new_figure(2.6 * len(frames), 2.85)
     axes = fig.subplots(1, len(frames))
     colours = matplotlib.colormaps["tab10"].colors
     for ax, frame in zip(axes, frames):
         k = sil.frame_at(frame)
-        img = _tmhi_image(res.mhi[k], res.clock[k], PARAMS.duration)
-        rgb = np.repeat((0.15 + 0.6 * img)[..., None] * (res.mhi[k] > 0)[..., None], 3, axis=2)
-        rgb[sil.frames[k]] = 1.0
+        rgb = _grey_history(res, k, sil.frames[k])
         regions = tmhi.segment_motion(res, k, sil.frames[k])
         for j, reg in enumerate(regions):
             rgb[reg.mask] = 0.5 * rgb[reg.mask] + 0.5 * np.asarray(colours[j % 10])
@@ -266,21 +472,22 @@ def _segments_figure(trial: str, label: str, frames: tuple[int, ...]):
         _arrow(ax, cols.mean(), rows.mean(), res.global_orientation[k], 25, "tab:red", 2.5)
         _image_axes(ax, f"frame {sil.source_frames[k]}: {len(regions)} region(s)\nglobal "
                         f"{tmhi.to_upward_angle(res.global_orientation[k]):.0f} deg (90 = up)")
-    fig.suptitle(f"CMU {trial}, {label} (side view): silhouette (white), tMHI (grey), motion regions attached to it "
-                 f"(colours, yellow arrows), global orientation (red)", fontsize=9)
+    fig.suptitle(f"{title}: CMU {trial}, {label} (side view, nearest rendered frames at {FPS:g} fps)\nsilhouette "
+                 "(white), tMHI (grey), motion regions attached to it (colours, yellow arrows), global orientation (red)",
+                 fontsize=9)
     return fig
 
 
-@output("figA_3_segments_kick.png")
-def figure_A_3_segments_kick():
-    """Segmented motion regions and orientations during a kick of 86_01 (B&D Figs. 8, 10)."""
-    return _segments_figure(TRIAL, "leg_kick", kick_frames())
+@output("figA_paper10_segments_kick.png")
+def figure_A_paper10_segments_kick():
+    """Paper Fig. 10 on our data: segmented motion regions and orientations during a kick of 86_01."""
+    return _segments_figure(TRIAL, "leg_kick", kick_frames(), "Paper Fig. 10 on our data")
 
 
-@output("figA_4_segments_punch.png")
-def figure_A_4_segments_punch():
-    """Segmented motion regions and orientations during a punch of 86_01 (B&D Figs. 8-10)."""
-    return _segments_figure(TRIAL, "punch", punch_frames())
+@output("figA_beyond_segments_punch.png")
+def figure_A_beyond_segments_punch():
+    """The display of paper Fig. 10 for a punch of 86_01 (beyond the thesis and the paper)."""
+    return _segments_figure(TRIAL, "punch", punch_frames(), "Beyond the paper")
 
 
 def _pca_curve(trial: str):
@@ -290,7 +497,7 @@ def _pca_curve(trial: str):
 
 
 def separability_signals(trial: str = TRIAL) -> dict[str, tuple[np.ndarray, np.ndarray, float]]:
-    """The per-frame signals compared in Table A.3: name -> (values, 1-based source frames, fps).
+    """The per-frame signals compared in ``tableA_beyond_separability``: name -> (values, 1-based source frames, fps).
 
     tMHI signals (OpenCV, 30 fps, side and front views): the moving-pixel fraction, the
     valid-gradient fraction of the silhouette, and the cosine and sine of the global orientation
@@ -314,15 +521,30 @@ def separability_signals(trial: str = TRIAL) -> dict[str, tuple[np.ndarray, np.n
     return out
 
 
-@output("figA_5_orientation_time.png")
-def figure_A_5_orientation_time():
-    """Global orientation and moving-pixel fraction of 86_01 over time, under the labels, with the
-    PCA projection error (thesis chapter 3) on the same time axis."""
+def circular_moving_mean(degrees: np.ndarray, width: int) -> np.ndarray:
+    """Centred moving circular mean of angles (degrees; NaN ignored), as unit-vector components.
+
+    Returns ``(n, 2)``: the moving means of ``cos`` and ``sin`` over ``width`` samples (their
+    length is below 1 where the directions in the window disagree).
+    """
+    a = np.radians(np.asarray(degrees, dtype=float))
+    return np.column_stack([tmhi.moving_average(np.cos(a), width), tmhi.moving_average(np.sin(a), width)])
+
+
+@output("figA_beyond_orientation_time.png")
+def figure_A_beyond_orientation_time():
+    """The global orientation of 86_01 over time as a direction, under the labels, with the
+    moving-pixel fraction and the PCA projection error (thesis chapter 3) on the same time axis.
+
+    An angle is circular (359 and 1 degrees are neighbours), so it is drawn as its two
+    components: horizontal ``cos`` (+1 = moving right, -1 = left) and vertical ``sin``
+    (+1 = up, -1 = down), each frame a dot and the 1 s circular mean a line.
+    """
     labels = load_labels(TRIAL)
     r = tmhi_run(TRIAL, "side")
     colours = label_colours([s.label for s in labels.segments])
-    fig = new_figure(11, 6.2)
-    axes = fig.subplots(3, 1, sharex=True)
+    fig = new_figure(11, 7.4)
+    axes = fig.subplots(4, 1, sharex=True, height_ratios=(1, 1, 1, 1))
     fps_src = load_trial(TRIAL).fps
     for ax in axes:
         for seg in labels.segments:
@@ -330,28 +552,32 @@ def figure_A_5_orientation_time():
         for c in labels.cuts:
             ax.axvline(c / fps_src, color="black", lw=0.6, ls=":")
     up = tmhi.to_upward_angle(r.global_orientation)
-    axes[0].scatter(r.timestamps, up, s=2, color="black")
-    axes[0].set_ylim(0, 360)
-    axes[0].set_yticks([0, 90, 180, 270, 360])
-    axes[0].set_ylabel("global orientation\n(deg, 0 right, 90 up)", fontsize=8)
-    axes[1].plot(r.timestamps, r.motion_fraction, color="0.6", lw=0.5, label="per frame")
-    axes[1].plot(r.timestamps, tmhi.moving_average(r.motion_fraction, int(FPS)), color="black", lw=1.2, label="1 s mean")
-    axes[1].set_ylabel("moving-pixel\nfraction", fontsize=8)
-    axes[1].legend(fontsize=7, loc="upper right", frameon=False)
+    mean = circular_moving_mean(up, int(FPS))
+    for ax, values, m, name in ((axes[0], np.cos(np.radians(up)), mean[:, 0], "horizontal\ncos (+1 right)"),
+                                (axes[1], np.sin(np.radians(up)), mean[:, 1], "vertical\nsin (+1 up)")):
+        ax.scatter(r.timestamps, values, s=2, color="0.35")
+        ax.plot(r.timestamps, m, color="black", lw=1.2)
+        ax.set_ylim(-1.15, 1.15)
+        ax.set_yticks([-1, 0, 1])
+        ax.set_ylabel(f"global orientation,\n{name}", fontsize=8)
+    axes[2].plot(r.timestamps, r.motion_fraction, color="0.6", lw=0.5, label="per frame")
+    axes[2].plot(r.timestamps, tmhi.moving_average(r.motion_fraction, int(FPS)), color="black", lw=1.2, label="1 s mean")
+    axes[2].set_ylabel("moving-pixel\nfraction", fontsize=8)
+    axes[2].legend(fontsize=7, loc="upper right", frameon=False)
     pca = _pca_curve(TRIAL)
     t = np.arange(pca.n_frames) / fps_src
-    axes[2].plot(t, pca.projection_error, color="tab:purple", lw=1)
+    axes[3].plot(t, pca.projection_error, color="tab:purple", lw=1)
     for c in pca.cuts:
-        axes[2].axvline(c / fps_src, color="tab:purple", lw=1.0, ls="--")
-    axes[2].set_ylabel("PCA projection\nerror e", fontsize=8)
-    axes[2].set_xlabel("time (s)", fontsize=8)
+        axes[3].axvline(c / fps_src, color="tab:purple", lw=1.0, ls="--")
+    axes[3].set_ylabel("PCA projection\nerror e", fontsize=8)
+    axes[3].set_xlabel("time (s)", fontsize=8)
     for ax in axes:
         ax.tick_params(labelsize=7)
     handles = [matplotlib.patches.Patch(color=colours[b], alpha=0.4, label=b) for b in colours]
     axes[0].legend(handles=handles, fontsize=7, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=len(handles),
                    frameon=False, borderaxespad=0.1)
     fig.suptitle(f"CMU {TRIAL}, side view: tMHI global motion over time under the labelled behaviours "
-                 "(dotted: labelled cuts; dashed: PCA cuts)", fontsize=9)
+                 "(dots: frames; lines: 1 s means; dotted: labelled cuts; dashed: PCA cuts)", fontsize=9)
     return fig
 
 
@@ -363,8 +589,8 @@ def _round(df: pd.DataFrame, digits: int = 4) -> pd.DataFrame:
     return df.round(digits)
 
 
-@output("tableA_1_agreement.csv")
-def table_A_1_agreement() -> pd.DataFrame:
+@output("tableA_beyond_agreement.csv")
+def table_A_beyond_agreement() -> pd.DataFrame:
     """numpy vs OpenCV on the whole of 86_01 (side view, 1145 frames).
 
     Rows: the tMHI (max absolute difference, s), the valid mask (pixels that differ), the pixel
@@ -407,9 +633,9 @@ def table_A_1_agreement() -> pd.DataFrame:
     return _round(df, 4)
 
 
-@output("tableA_2_pose.csv")
-def table_A_2_pose() -> pd.DataFrame:
-    """Hu-moment / Mahalanobis recogniser of the labelled behaviour from one silhouette (B&D 2.1),
+@output("tableA_beyond_pose.csv")
+def table_A_beyond_pose() -> pd.DataFrame:
+    """Hu-moment / Mahalanobis recogniser of the labelled behaviour from one silhouette (thesis A.2.1),
     trained on the first 2/3 of each labelled segment of 86_01 and tested on the last 1/3
     (transition windows excluded): accuracy and per-class recall for the side view, the front
     view and both views' moments together."""
@@ -424,8 +650,8 @@ def table_A_2_pose() -> pd.DataFrame:
     return _round(pd.DataFrame(rows), 4)
 
 
-@output("tableA_3_separability.csv")
-def table_A_3_separability() -> pd.DataFrame:
+@output("tableA_beyond_separability.csv")
+def table_A_beyond_separability() -> pd.DataFrame:
     """Separability of the labelled behaviours of 86_01 by each per-frame signal
     (:func:`mocaplib.tmhi.behaviour_separability`, 1 s smoothing, 1 s change windows)."""
     labels = load_labels(TRIAL)
@@ -439,14 +665,77 @@ def table_A_3_separability() -> pd.DataFrame:
     return _round(df, 3)
 
 
+@output("tableA_paper1_pose_distances.csv")
+def table_A_paper1_pose_distances(view: str = "side") -> pd.DataFrame:
+    """Paper Table 1 on our data: Mahalanobis distances of held-out silhouettes to each model.
+
+    B&D's Table 1 lists the distance of a new person's test poses to the models of the trained
+    poses. Here the "poses" are the labelled behaviours of 86_01, the features the 7 log-scaled
+    Hu moments of one view (B&D used one camera), the models those of :func:`table_A_beyond_pose`
+    (trained on the first 2/3 of every labelled segment), and each entry is the *median*
+    distance of one behaviour's test frames (the last 1/3) to one model. ``own_to_nearest_other``
+    is the row's own-model distance divided by its smallest other-model distance: below 1 the
+    own model is nearer; B&D's poses were apart by "more than an order of magnitude" (0.1).
+    """
+    labels = load_labels(TRIAL)
+    ev = tmhi.evaluate_pose_recogniser(silhouettes(TRIAL, view), labels)
+    d = ev.median_distances()
+    classes = ev.recogniser.classes
+    rows = []
+    for i, c in enumerate(classes):
+        row = {"tested_behaviour": c, "n_test": int(np.sum(ev.truth == c))}
+        row.update({f"model_{m}": float(d[i, j]) for j, m in enumerate(classes)})
+        others = np.delete(d[i], i)
+        row["own_to_nearest_other"] = float(d[i, i] / others.min())
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    return df.round(3)
+
+
+#: Every output of this appendix against the thesis's and the paper's figures and tables.
+#: "thesis" gives the caption of the thesis's copy (Appendix A numbers its copies of the
+#: paper's figures A.1, A.2, A.4, A.5; it has no A.3), "paper" the figure as the Appendix A text
+#: (the paper's own text) cites it, matched by caption and description.
+FIGURE_MAP: tuple[dict[str, str], ...] = (
+    {"file": "figA_1_flow.png", "thesis": "Figure A.1 (process flow chart with section numbers)", "paper": "Fig. 1",
+     "what": "drawn anew for this implementation"},
+    {"file": "figA_2_mhi_differences.png", "thesis": "Figure A.2 (MHI of arm-stretching from layered image differences)",
+     "paper": "not cited by number", "what": "MHI of layered silhouette differences, 86_11 arm sweep"},
+    {"file": "figA_4_tmhi_arm.png", "thesis": "Figure A.4 (successive silhouettes of an upward arm movement -> tMHI)",
+     "paper": "Fig. 5", "what": "silhouettes and tMHI, 86_11 arm sweep"},
+    {"file": "figA_5_tmhi_gradients.png", "thesis": "Figure A.5 (tMHI; gradients; mask; global orientation)",
+     "paper": "Fig. 6", "what": "the same four panels, 86_11 arm sweep"},
+    {"file": "figA_paper8_downfill_steps.png", "thesis": "none (the steps are in the text of A.4.1)", "paper": "Fig. 8",
+     "what": "the downfill segmentation step by step, one kick frame of 86_01"},
+    {"file": "figA_paper10_segments_kick.png", "thesis": "none", "paper": "Fig. 10 (a kick)",
+     "what": "motion regions and orientations, four kick frames of 86_01"},
+    {"file": "figA_beyond_segments_punch.png", "thesis": "none", "paper": "beyond both",
+     "what": "the same display for a punch of 86_01"},
+    {"file": "figA_beyond_orientation_time.png", "thesis": "none", "paper": "beyond both",
+     "what": "global orientation over the whole of 86_01 beside the PCA error"},
+    {"file": "tableA_paper1_pose_distances.csv", "thesis": "none (the text of A.2.1 cites it)", "paper": "Table 1",
+     "what": "Mahalanobis distances of held-out silhouettes to each behaviour's model"},
+    {"file": "tableA_beyond_agreement.csv", "thesis": "none", "paper": "beyond both", "what": "numpy vs OpenCV"},
+    {"file": "tableA_beyond_pose.csv", "thesis": "none", "paper": "beyond both", "what": "pose recogniser accuracy"},
+    {"file": "tableA_beyond_separability.csv", "thesis": "none", "paper": "beyond both",
+     "what": "tMHI signals vs the PCA error curve"},
+    {"file": ANIMATION_NAME, "thesis": "none", "paper": "beyond both", "what": "silhouettes and tMHI as a movie"},
+)
+
+
+def figure_map() -> pd.DataFrame:
+    """:data:`FIGURE_MAP` as a table (one row per output file of this appendix)."""
+    return pd.DataFrame(list(FIGURE_MAP))
+
+
 def separability_summary(table: pd.DataFrame | None = None) -> dict[str, object]:
-    """The numbers of the notebook's closing statement, from Table A.3.
+    """The numbers of the notebook's closing statement, from ``tableA_beyond_separability``.
 
     ``excess`` is eta^2 minus its shifted-label level (what a signal unrelated to the behaviours
     reaches). Returns the tMHI signal with the largest excess and the one with the largest
     transition AUC, and the PCA curve's (``e``) and derivative's (``d``) values.
     """
-    df = table_A_3_separability() if table is None else table
+    df = table_A_beyond_separability() if table is None else table
     df = df.assign(excess=df["eta_squared"] - df["eta_squared_shifted"])
     tm = df[df["signal"].str.startswith("tMHI")]
     pca_e = df[df["signal"] == "PCA: projection error e"].iloc[0]
