@@ -147,24 +147,20 @@ def _gmm_arguments(group: Any) -> None:
 
 
 def _gmm_run(X: np.ndarray, args: argparse.Namespace) -> tuple[np.ndarray, dict]:
-    import inspect
-
     from .segmentation.gmm import segment_gmm
 
-    options: dict[str, Any] = {}
-    if "progress" in inspect.signature(segment_gmm).parameters:  # TEMPORARY until segment_gmm has it
-        options["progress"] = getattr(args, "progress", None)
     r = segment_gmm(
         X, args.gmm_components, covariance_type=args.gmm_covariance, random_state=args.gmm_seed, n_init=args.gmm_n_init,
         reg_covar=args.gmm_reg_covar, min_duration=args.gmm_min_duration, bic_range=tuple(args.gmm_bic_range),
-        standardize=args.gmm_standardize, constant_columns="drop", **options,
+        standardize=args.gmm_standardize, constant_columns="drop", progress=getattr(args, "progress", None),
     )  # fmt: skip
     listing = r.selection == "listing" and r.min_duration is None
     cuts = np.unique(r.listing_cuts) if listing else r.cuts  # the listing outputs its accumulated cuts
     parameters = {
         "n_components": r.n_components, "selection": r.selection, "covariance_type": r.covariance_type,
         "random_state": r.random_state, "n_init": args.gmm_n_init, "reg_covar": r.reg_covar, "min_duration": r.min_duration,
-        "standardize": r.standardize, "columns_used": r.columns.tolist(), "candidates": r.candidates.tolist(),
+        "standardize": r.standardize, "columns_used": r.columns.tolist(),
+        "dropped_columns": r.dropped_columns.tolist(), "candidates": r.candidates.tolist(),
         "bic": None if r.bic is None else r.bic.tolist(), "n_raw_cuts": r.n_raw_cuts, "raw_cuts": r.raw_cuts.tolist(),
         "listing_cuts": None if r.listing_cuts is None else r.listing_cuts.tolist(), "converged": r.converged,
     }  # fmt: skip

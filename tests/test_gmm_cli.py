@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import sys
 
 import numpy as np
 import pytest
@@ -92,3 +94,54 @@ def test_gmm_k_above_the_number_of_frames_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 1 and err.count("\n") == 1 and "n_components" in err
     assert not out.exists()
+
+
+def test_progress_is_shown_where_someone_watches_and_never_in_batch_mode(tmp_path, monkeypatch):
+    import mocaplib.segmentation.gmm as gmm
+
+    real, seen = gmm.segment_gmm, []
+
+    def recording(*args, **options):
+        seen.append(options["progress"])
+        return real(*args, **options)
+
+    monkeypatch.setattr(gmm, "segment_gmm", recording)
+    assert main(["segment", TRIAL, "--method", "gmm", "--gmm-components", "2", "-o", str(tmp_path / "one")]) == 0
+    assert main(["segment", TRIAL, "02_03", "--method", "gmm", "--gmm-components", "2", "-o", str(tmp_path / "batch")]) == 0
+    assert seen == [None, False, False]  # None: a bar on a terminal (mocaplib.progress decides)
+
+
+def _on_a_terminal(argv: list[str], cwd) -> str:
+    """Run ``python -m mocaplib ARGV`` with its output on a pseudo-terminal; return what it shows."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    env = {k: v for k, v in os.environ.items() if k != "MOCAPLIB_PROGRESS"}  # the test session turns bars off
+    pid, fd = pty.fork()
+    if pid == 0:  # the child
+        os.chdir(cwd)
+        os.execve(sys.executable, [sys.executable, "-m", "mocaplib", *argv], env)
+    fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(fd, 65536)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        shown += chunk
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0, shown
+    return shown.decode("utf-8", "replace")
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
+def test_progress_bars_on_a_terminal(tmp_path):
+    shown = _on_a_terminal(["segment", TRIAL, "--method", "gmm", "--gmm-bic-range", "2", "3", "-o", "one"], tmp_path)
+    assert "GMM BIC over K:" in shown and "/2 [" in shown and f"{TRIAL}: " in shown
+    shown = _on_a_terminal(["segment", TRIAL, "02_03", "--method", "gmm", "--gmm-components", "2", "-o", "batch"], tmp_path)
+    assert "segment:" in shown and "/2 [" in shown and "GMM BIC" not in shown
+    assert "2 input(s): 2 segmented, 0 failed" in shown
