@@ -145,6 +145,9 @@ def test_quoted_numbers_match_the_committed_tables():
     ratio = distances["own_to_nearest_other"]
     assert f"{ratio['walk']:.0f}" == "1" and f"{ratio['punch']:.1f}" == "0.6"  # "ratio about 1", "about 0.6"
     assert ratio.idxmin() == "punch" and (ratio < 1).all() and (ratio > 0.1).all()
+    for behaviour, row in distances.iterrows():  # "the nearest other model is the kick's or the walk's"
+        others = row.drop([f"model_{behaviour}", "n_test", "own_to_nearest_other"])
+        assert others.astype(float).idxmin() in ("model_leg_kick", "model_walk")
     agreement = pd.read_csv(COMMITTED_FIGURES / "tableA_beyond_agreement.csv").set_index("quantity")
     assert agreement.loc["pixel orientation (deg)", "max"] <= 0.01  # "at most 0.01 degree"
     assert agreement.loc["global orientation, same gradient images (deg)", "max"] <= 1e-3  # "to 1e-3 degree"
