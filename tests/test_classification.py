@@ -221,3 +221,65 @@ def test_helpers_validate():
         error_change_classes([1.0], ratio=0)
     with pytest.raises(InputError):
         distance_matrix([np.eye(3)], "manhattan")
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda X: segment_pc_composition(X, r=57), "at most the number of features \\(56\\)"),
+        (lambda X: segment_principal_angles(X, r=57), "at most the number of features"),
+        (lambda X: segment_pc_composition(X, r=np.float64(2.0)), "r must be None or a positive integer"),
+        (lambda X: segment_error_change(X, ratio=True), "ratio"),
+        (lambda X: segment_error_change(X, variant=["text"]), "variant"),
+        (lambda X: segment_pc_composition(X, metric=["l1"]), "metric"),
+        (lambda X: segment_error_change(X, windw=200), "unknown option"),
+        (lambda X: segment_error_change(X, pca=segment_pca(X[:2000])), "covers 2000 frames but X has 2400"),
+        (lambda X: segment_error_change(X, pca=segment_pca(X), window=200), "precomputed"),
+        (lambda X: segment_error_change(X, pca="a result"), "pca must be a result"),
+    ],
+)
+def test_more_bad_parameters_raise_input_error(aba, call, message):
+    with pytest.raises(InputError, match=message):
+        call(aba)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: segment_bounds([np.inf], 10),
+        lambda: segment_bounds([1e19], 10),
+        lambda: segment_bounds(["a"], 10),
+        lambda: segment_bounds([2.5], 10),
+        lambda: segment_bounds([5], 10.5),
+        lambda: segment_bounds([5], 0),
+        lambda: assign_classes("a", 0.5),
+        lambda: assign_classes(np.full((2, 2), np.nan), 0.5),
+        lambda: assign_classes(np.zeros((2, 2)), 10**400 if False else float("inf")),
+        lambda: error_change_classes(["a"]),
+        lambda: error_change_classes([1.0, np.nan]),
+        lambda: error_change_classes(np.ones((2, 2))),
+        lambda: distance_matrix(5.0),
+        lambda: distance_matrix([1, 2]),
+        lambda: distance_matrix([np.eye(3), np.eye(4)]),
+        lambda: distance_matrix([np.eye(3)], ["l1"]),
+        lambda: loading_distance(np.eye(3), np.zeros((3, 0))),
+        lambda: subspace_distance(np.eye(3), np.eye(4)),
+    ],
+)
+def test_helpers_refuse_bad_values(call):
+    with pytest.raises(InputError):
+        call()
+
+
+def test_a_held_segment_is_a_class_of_its_own():
+    """A motion that starts with a held pose: the PCA gives that segment r = 0, the component
+    methods put it at distance inf from the others (it cannot share a class)."""
+    A = behaviour(1, 800, 10) + 40.0
+    X = np.vstack([np.repeat(A[:1], 700, axis=0), A, behaviour(2, 800, 11) + 40.0])
+    pca = segment_pca(X)
+    assert pca.r[0] == 0 and pca.cuts[0] == 701  # frame 701 (the first of A) is the held pose too
+    for method in (segment_pc_composition, segment_principal_angles):
+        result = method(X, pca=pca)
+        assert result.ranks[0] == 0 and np.all(np.isinf(result.distance[0, 1:]))
+        assert result.segment_classes[0] == 1 and 1 not in result.segment_classes[1:].tolist()
+    assert distance_matrix([np.zeros((56, 0)), np.eye(56)[:, :2]])[0, 1] == np.inf

@@ -82,3 +82,41 @@ def test_too_short_and_non_finite_input():
     X[10, 2] = np.nan
     with pytest.raises(InputError):
         segment_ppca(X)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"window": 150.0}, "window must be a positive integer"),
+        ({"window": float("inf")}, "window must be a positive integer"),
+        ({"horizon": 150.5}, "horizon must be a positive integer"),
+        ({"step": True}, "step must be a positive integer"),
+        ({"tau": float("nan")}, "tau must be in"),
+        ({"tau": "0.9"}, "tau must be in"),
+        ({"threshold": float("inf")}, "threshold must be positive and finite"),
+        ({"threshold": float("nan")}, "threshold must be positive"),
+        ({"method": ["fast"]}, "method"),
+    ],
+)
+def test_non_integer_or_non_finite_parameters(kwargs, message):
+    with pytest.raises(InputError, match=message):
+        segment_ppca(two_behaviours(), **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"start": 1.5}, "start"),
+        ({"start": -1}, "start"),
+        ({"start": 5000}, "start"),
+        ({"r": 13}, "r must be at most 12"),
+        ({"r": -1}, "r must be at least 0"),
+        ({"window": 150.0}, "window"),
+        ({"step": float("inf")}, "step"),
+        ({"method": "svd"}, "method"),
+    ],
+)
+def test_distance_curve_validates(kwargs, message):
+    arguments = {"start": 0, "r": 2, **kwargs}
+    with pytest.raises(InputError, match=message):
+        ppca_distance_curve(two_behaviours(), **arguments)

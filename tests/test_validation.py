@@ -62,3 +62,67 @@ def test_every_method_reports_bad_frames_the_same_way(method):
     X[99, 1] = np.nan
     with pytest.raises(InputError, match=r"first at frame 100, column 1"):
         method(X)
+
+
+from mocaplib.segmentation._validation import (  # noqa: E402
+    check_choice,
+    check_flag,
+    check_integer,
+    check_labels,
+    check_real,
+    check_whole_numbers,
+)
+
+
+@pytest.mark.parametrize("value", [150.0, float("inf"), float("nan"), True, np.bool_(False), "3", None, 2.5])
+def test_check_integer_refuses_non_integers(value):
+    with pytest.raises(InputError, match="must be an integer"):
+        check_integer(value, "window")
+
+
+def test_check_integer_bounds_and_numpy_integers():
+    assert check_integer(np.int32(7), "k", minimum=1, maximum=7) == 7
+    with pytest.raises(InputError, match="at least 1"):
+        check_integer(0, "k", minimum=1)
+    with pytest.raises(InputError, match="at most 7"):
+        check_integer(8, "k", maximum=7)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf"), True, "0.5", None, 1j])
+def test_check_real_refuses_non_finite_and_non_numbers(value):
+    with pytest.raises(InputError, match="constant_tol"):
+        check_real(value, "constant_tol", minimum=0.0)
+
+
+def test_check_real_bounds():
+    assert check_real(np.float32(0.5), "tau", minimum=0, maximum=1, strict_minimum=True, strict_maximum=True) == 0.5
+    with pytest.raises(InputError, match="> 0"):
+        check_real(0.0, "tau", minimum=0.0, strict_minimum=True)
+
+
+def test_check_choice_and_flag():
+    assert check_choice("fast", "method", ("fast", "reference")) == "fast"
+    for bad in (["fast"], "FAST", None):
+        with pytest.raises(InputError, match="method must be one of"):
+            check_choice(bad, "method", ("fast", "reference"))
+    assert check_flag(np.bool_(True), "inclusive") is True
+    with pytest.raises(InputError):
+        check_flag(1, "inclusive")
+
+
+@pytest.mark.parametrize("values", [[1e19], [np.inf], [np.nan], [2.5], [True], ["a"], [[1, 2], [3, 4]], [10**30]])
+def test_check_whole_numbers_never_wraps_or_truncates(values):
+    with pytest.raises(InputError, match="whole numbers"):
+        check_whole_numbers(values, "cuts")
+
+
+def test_check_whole_numbers_accepts_integral_floats():
+    assert check_whole_numbers([3.0, 7], "cuts").tolist() == [3, 7]
+    assert check_whole_numbers(5, "cuts").tolist() == [5]
+    assert check_whole_numbers([], "cuts").dtype == np.int64
+
+
+@pytest.mark.parametrize("labels", [5, [[0, 1]], [0.0, np.nan], [0, None]])
+def test_check_labels(labels):
+    with pytest.raises(InputError):
+        check_labels(labels)

@@ -79,10 +79,15 @@ Threshold comparisons
     ``d > theta``).
 Classes
     Numbered 1, 2, ... in order of first appearance (the thesis's tables are 1-based).
+Held poses (not in the thesis)
+    A segment whose frames are all equal within the tolerance of the PCA (a held pose, r = 0:
+    see :mod:`mocaplib.segmentation.pca`) has no principal vector; the component methods put it
+    at distance ``inf`` from every other segment, so it is a class of its own.
 """
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -90,7 +95,7 @@ import numpy as np
 from scipy.linalg import subspace_angles
 
 from ..errors import InputError
-from ._validation import check_frames
+from ._validation import check_choice, check_frames, check_integer, check_whole_numbers
 
 __all__ = [
     "ClassificationSegmentation",
@@ -195,23 +200,29 @@ def _check_X(X: Any) -> np.ndarray:
 
 
 def _check_variant(variant: Any) -> str:
-    if variant not in ("text", "listing"):
+    if not isinstance(variant, str) or variant not in ("text", "listing"):
         raise InputError(f"variant must be 'text' or 'listing'; got {variant!r}")
     return variant
 
 
 def _check_positive(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not np.isfinite(value) or value <= 0:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(float(value)) or value <= 0:
         raise InputError(f"{what} must be a finite number > 0; got {value!r}")
     return float(value)
 
 
-def _check_r(r: Any) -> int | None:
+def _check_r(r: Any, n_features: int) -> int | None:
     if r is None:
         return None
-    if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 1:
+    if isinstance(r, (bool, np.bool_)) or not isinstance(r, numbers.Integral) or r < 1:
         raise InputError(f"r must be None or a positive integer number of components; got {r!r}")
+    if r > n_features:
+        raise InputError(f"r must be at most the number of features ({n_features}); got {r}")
     return int(r)
+
+
+#: Keyword arguments passed on to :func:`~mocaplib.segmentation.pca.segment_pca`.
+_PCA_OPTIONS = ("window", "tau", "lag", "k_sigma", "min_history", "method")
 
 
 def segment_bounds(cuts: Any, n_frames: int) -> tuple[np.ndarray, np.ndarray]:
@@ -220,7 +231,8 @@ def segment_bounds(cuts: Any, n_frames: int) -> tuple[np.ndarray, np.ndarray]:
     Cuts outside ``1..n_frames-1`` (e.g. a final "cut" at ``n_frames``) are ignored; duplicates
     are removed.
     """
-    c = np.unique(np.asarray(cuts, dtype=int).ravel())
+    n_frames = check_integer(n_frames, "n_frames", minimum=1)
+    c = np.unique(check_whole_numbers(cuts, "cuts"))
     c = c[(c >= 1) & (c < n_frames)]
     ends = np.append(c, n_frames).astype(int)
     starts = np.insert(c + 1, 0, 1).astype(int)
@@ -228,7 +240,16 @@ def segment_bounds(cuts: Any, n_frames: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _run_pca(X: np.ndarray, variant: str, pca: Any, pca_options: dict[str, Any]) -> Any:
+    unknown = sorted(set(pca_options) - set(_PCA_OPTIONS))
+    if unknown:
+        raise InputError(f"unknown option(s) {', '.join(unknown)}; the PCA options are {', '.join(_PCA_OPTIONS)}")
     if pca is not None:
+        if pca_options:
+            raise InputError(f"options {', '.join(sorted(pca_options))} cannot be applied to a precomputed pca result")
+        if not all(hasattr(pca, name) for name in ("cuts", "derivative", "r")):
+            raise InputError(f"pca must be a result of segment_pca (with cuts, derivative and r); got {type(pca).__name__}")
+        if np.shape(pca.derivative) != (X.shape[0],):
+            raise InputError(f"the pca result covers {np.size(pca.derivative)} frames but X has {X.shape[0]}")
         return pca
     from .pca import segment_pca
 
@@ -261,17 +282,17 @@ def segment_bases(X: Any, starts: Any, ends: Any, ranks: Any) -> list[np.ndarray
 
     Uses :func:`mocaplib.segmentation.pca.segment_bases` (centred segment, SVD, columns of V;
     r capped by the segment's rank, at least 1). Its sign convention (largest entry positive)
-    does not matter here: every distance of this module is computed up to sign.
+    does not matter here: every distance of this module is computed up to sign. A segment whose
+    frames are all equal (a held pose, see :mod:`mocaplib.segmentation.pca`) has no principal
+    direction: its basis has no column.
     """
     from .pca import segment_bases as pca_segment_bases
 
     X = _check_X(X)
-    cuts = np.asarray(ends, dtype=int)[:-1]
-    ranks = np.maximum(np.asarray(ranks, dtype=int), 1)
-    bases = [b.basis for b in pca_segment_bases(X, cuts, r=ranks)]
-    if any(b.shape[1] == 0 for b in bases):
-        raise InputError("a segment has no principal direction (all its frames are equal)")
-    return bases
+    cuts = check_whole_numbers(ends, "ends")[:-1]
+    ranks = np.maximum(check_whole_numbers(ranks, "ranks"), 1)
+    # a segment of held frames (pca.HELD_RTOL) gets a basis with no column
+    return [b.basis for b in pca_segment_bases(X, cuts, r=ranks)]
 
 
 def loading_distance(A: np.ndarray, B: np.ndarray, metric: Literal["l1", "euclidean", "proportions"] = "l1") -> float:
@@ -283,8 +304,8 @@ def loading_distance(A: np.ndarray, B: np.ndarray, metric: Literal["l1", "euclid
     text, not its default here) is the L1 distance between the squared loadings ``a_k**2`` and
     ``b_k**2``: the share of each channel in the component, which sums to 1 and has no sign.
     """
-    if metric not in ("l1", "euclidean", "proportions"):
-        raise InputError(f"metric must be 'l1', 'euclidean' or 'proportions'; got {metric!r}")
+    check_choice(metric, "metric", ("l1", "euclidean", "proportions"))
+    A, B = _check_pair(A, B)
     r = min(A.shape[1], B.shape[1])
     a, b = A[:, :r], B[:, :r]
     if metric == "proportions":
@@ -296,6 +317,25 @@ def loading_distance(A: np.ndarray, B: np.ndarray, metric: Literal["l1", "euclid
     return float(np.mean(np.minimum(plus, minus)))
 
 
+def _basis(A: Any, name: str) -> np.ndarray:
+    try:
+        M = np.asarray(A, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a features x r array of principal vectors; got {type(A).__name__}") from None
+    if M.ndim != 2 or not np.all(np.isfinite(M)):
+        raise InputError(f"{name} must be a finite 2-D (features x r) array; got shape {M.shape}")
+    return M
+
+
+def _check_pair(A: Any, B: Any) -> tuple[np.ndarray, np.ndarray]:
+    A, B = _basis(A, "A"), _basis(B, "B")
+    if A.shape[0] != B.shape[0]:
+        raise InputError(f"the bases have {A.shape[0]} and {B.shape[0]} features; expected the same")
+    if min(A.shape[1], B.shape[1]) == 0:
+        raise InputError("a basis has no principal vector (a held segment); there is nothing to compare")
+    return A, B
+
+
 def subspace_distance(A: np.ndarray, B: np.ndarray) -> float:
     """Root-mean-square sine of the principal angles between ``span(A[:, :r])`` and ``span(B[:, :r])``.
 
@@ -303,6 +343,7 @@ def subspace_distance(A: np.ndarray, B: np.ndarray) -> float:
     only on the subspaces, not on the signs, order or rotation of the basis vectors. Not in the
     thesis.
     """
+    A, B = _check_pair(A, B)
     r = min(A.shape[1], B.shape[1])
     angles = subspace_angles(A[:, :r], B[:, :r])
     return float(np.sqrt(np.mean(np.sin(angles) ** 2)))
@@ -310,14 +351,24 @@ def subspace_distance(A: np.ndarray, B: np.ndarray) -> float:
 
 def distance_matrix(bases: list[np.ndarray], metric: str = "l1") -> np.ndarray:
     """Symmetric segment-to-segment distances (``metric``: ``"l1"``, ``"euclidean"``,
-    ``"proportions"`` or ``"angles"``)."""
-    if metric not in _METRICS:
-        raise InputError(f"metric must be one of {', '.join(_METRICS)}; got {metric!r}")
+    ``"proportions"`` or ``"angles"``).
+
+    A basis without columns (a held segment: no principal direction) is at distance ``inf``
+    from every other segment, so it never shares a class.
+    """
+    check_choice(metric, "metric", _METRICS)
+    if isinstance(bases, np.ndarray) or not isinstance(bases, (list, tuple)):
+        raise InputError(f"bases must be a list of features x r arrays; got {type(bases).__name__}")
+    bases = [_basis(B, f"bases[{i}]") for i, B in enumerate(bases)]
+    if len({B.shape[0] for B in bases}) > 1:
+        raise InputError(f"the bases have different numbers of features: {sorted({B.shape[0] for B in bases})}")
     m = len(bases)
     D = np.zeros((m, m))
     for i in range(m):
         for j in range(i + 1, m):
-            if metric == "angles":
+            if bases[i].shape[1] == 0 or bases[j].shape[1] == 0:
+                D[i, j] = np.inf
+            elif metric == "angles":
                 D[i, j] = subspace_distance(bases[i], bases[j])
             else:
                 D[i, j] = loading_distance(bases[i], bases[j], metric)  # type: ignore[arg-type]
@@ -331,9 +382,14 @@ def assign_classes(D: Any, theta: float) -> np.ndarray:
     Segment 1 is class 1; every later segment joins the class of the closest *earlier* segment
     if that distance is ``<= theta`` (ties: the earliest such segment), else starts a new class.
     """
-    D = np.asarray(D, dtype=float)
+    try:
+        D = np.asarray(D, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"D must be a square matrix of distances; got {type(D).__name__}") from None
     if D.ndim != 2 or D.shape[0] != D.shape[1]:
         raise InputError(f"D must be a square matrix; got shape {D.shape}")
+    if np.any(np.isnan(D)) or np.any(D < 0):
+        raise InputError("D must hold distances >= 0 (inf allowed), without NaN")
     theta = _check_positive(theta, "theta")
     m = D.shape[0]
     classes = np.zeros(m, dtype=int)
@@ -354,7 +410,13 @@ def error_change_classes(d_at_cuts: Any, ratio: float = RATIO["text"]) -> np.nda
     the listing, so the first cut always opens a new class.
     """
     ratio = _check_positive(ratio, "ratio")
-    d = np.asarray(d_at_cuts, dtype=float).ravel()
+    try:
+        d = np.asarray(d_at_cuts, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"d_at_cuts must be a 1-D sequence of numbers; got {d_at_cuts!r}") from None
+    if d.ndim > 1 or not np.all(np.isfinite(d)):
+        raise InputError(f"d_at_cuts must be a 1-D sequence of finite numbers; got {d.tolist()}")
+    d = d.ravel()
     classes = np.ones(d.size + 1, dtype=int)
     previous = 0.0
     for k, value in enumerate(d):
@@ -506,10 +568,8 @@ def segment_pc_composition(
     X = _check_X(X)
     variant = _check_variant(variant)
     theta = THETA[variant] if theta is None else _check_positive(theta, "theta")
-    metric = METRIC[variant] if metric is None else metric
-    if metric not in ("l1", "euclidean", "proportions"):
-        raise InputError(f"metric must be 'l1', 'euclidean' or 'proportions'; got {metric!r}")
-    return _component_method(X, "pc_composition", metric, variant, theta, _check_r(r), pca, pca_options)
+    metric = METRIC[variant] if metric is None else check_choice(metric, "metric", ("l1", "euclidean", "proportions"))
+    return _component_method(X, "pc_composition", metric, variant, theta, _check_r(r, X.shape[1]), pca, pca_options)
 
 
 def segment_principal_angles(
@@ -549,4 +609,4 @@ def segment_principal_angles(
     theta = _check_positive(theta, "theta")
     if theta > 1:
         raise InputError(f"theta of the principal-angle distance must be in (0, 1]; got {theta!r}")
-    return _component_method(X, "principal_angles", "angles", variant, theta, _check_r(r), pca, pca_options)
+    return _component_method(X, "principal_angles", "angles", variant, theta, _check_r(r, X.shape[1]), pca, pca_options)

@@ -42,11 +42,13 @@ J. R. Stat. Soc. B 61 (1999).
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import InputError
+from ._validation import check_choice, check_integer
 from .pca import _check_X, choose_rank
 
 __all__ = ["PPCASegmentation", "segment_ppca", "ppca_distance_curve"]
@@ -91,16 +93,25 @@ class PPCASegmentation:
         return [(a + 1, b) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
-def _check(window: int, horizon: int, step: int, tau: float, threshold: float) -> None:
+def _check_sizes(window: object, horizon: object, step: object) -> tuple[int, int, int]:
+    """window >= 2, horizon >= 1, step >= 1, all integers (150.0, inf, True are refused)."""
+    out = []
     for name, value in (("window", window), ("horizon", horizon), ("step", step)):
-        if int(value) != value or value < 1:
-            raise InputError(f"{name} must be a positive integer; got {value!r}")
-    if window < 2:
-        raise InputError(f"window must be at least 2 frames to estimate a covariance; got {window}")
-    if not 0 < tau < 1:
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < 1:
+            raise InputError(f"{name} must be a positive integer; got {value!r} ({type(value).__name__})")
+        out.append(int(value))
+    if out[0] < 2:
+        raise InputError(f"window must be at least 2 frames to estimate a covariance; got {out[0]}")
+    return out[0], out[1], out[2]
+
+
+def _check(window: object, horizon: object, step: object, tau: object, threshold: object) -> tuple[int, int, int, float, float]:
+    window, horizon, step = _check_sizes(window, horizon, step)
+    if isinstance(tau, (bool, np.bool_)) or not isinstance(tau, numbers.Real) or not 0 < tau < 1:
         raise InputError(f"tau must be in (0, 1); got {tau!r}")
-    if not threshold > 0:
-        raise InputError(f"threshold must be positive; got {threshold!r}")
+    if isinstance(threshold, (bool, np.bool_)) or not isinstance(threshold, numbers.Real) or not 0 < threshold < np.inf:
+        raise InputError(f"threshold must be positive and finite; got {threshold!r}")
+    return window, horizon, step, float(tau), float(threshold)
 
 
 def _mahalanobis_mean(frames: np.ndarray, mean: np.ndarray, covariance: np.ndarray, r: int) -> float:
@@ -118,8 +129,7 @@ def _mahalanobis_mean(frames: np.ndarray, mean: np.ndarray, covariance: np.ndarr
 def _distance_values(X: np.ndarray, start: int, r: int, window: int, horizon: int, step: int, method: str):
     """Yield ``(model_end, H)`` for ``K = window, window+step, ...`` (``model_end`` 1-based),
     lazily, so that a segmentation stops computing at its cut."""
-    if method not in ("fast", "reference"):
-        raise InputError(f"method must be 'fast' or 'reference'; got {method!r}")
+    check_choice(method, "method", ("fast", "reference"))
     n, dims = X.shape
     shift = X[start : start + window].mean(axis=0)
     total = np.zeros(dims)
@@ -146,10 +156,16 @@ def ppca_distance_curve(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``H`` for models of frames ``start .. start+K-1``, ``K = window, window+step, ...``, to the end.
 
-    Returns ``(model_end, H)`` with ``model_end`` 1-based. ``method="fast"`` updates running sums;
-    ``"reference"`` recomputes each covariance with ``numpy.cov`` (for testing).
+    ``start`` is the 0-based index of the segment's first frame (``0..n_frames - 1``) and ``r``
+    the number of principal components (``0..n_features``). Returns ``(model_end, H)`` with
+    ``model_end`` 1-based (empty when fewer than ``window + horizon`` frames follow ``start``).
+    ``method="fast"`` updates running sums; ``"reference"`` recomputes each covariance with
+    ``numpy.cov`` (for testing).
     """
     X = _check_X(X)
+    start = check_integer(start, "start (0-based first frame)", minimum=0, maximum=X.shape[0] - 1)
+    r = check_integer(r, "r", minimum=0, maximum=X.shape[1])
+    window, horizon, step = _check_sizes(window, horizon, step)
     pairs = list(_distance_values(X, start, r, window, horizon, step, method))
     ends = np.array([e for e, _ in pairs], dtype=int)
     return ends, np.array([h for _, h in pairs], dtype=float)
@@ -191,11 +207,20 @@ def segment_ppca(
     Raises
     ------
     InputError
-        For a non-2-D or non-finite ``X``, bad parameters, or a motion shorter than
+        For a non-2-D or non-finite ``X``, bad parameters (``window``, ``horizon``, ``step`` not
+        integers in range, e.g. ``150.0`` or ``inf``; ``tau`` outside (0, 1); a ``threshold``
+        that is not a finite number > 0; an unknown ``method``), or a motion shorter than
         ``window + horizon`` frames.
+
+    Notes
+    -----
+    Constant columns (the six constant CMU joint angles) need not be dropped: they only add
+    zero eigenvalues, and the floor on ``sigma^2`` keeps ``C`` invertible, so the defaults work
+    on :func:`mocaplib.joint_angles` as they are.
     """
     X = _check_X(X)
-    _check(window, horizon, step, tau, threshold)
+    window, horizon, step, tau, threshold = _check(window, horizon, step, tau, threshold)
+    check_choice(method, "method", ("fast", "reference"))
     n = X.shape[0]
     if n < window + horizon:
         raise InputError(f"the motion has {n} frames; PPCA segmentation needs at least window + horizon = {window + horizon}")
