@@ -26,7 +26,7 @@ from ..kinematics import forward_kinematics, rest_pose
 from ..errors import InputError
 from ..labels import load_labels
 from ..outputs import output
-from ..plotting import LIMB_COLOURS, draw_skeleton_2d, draw_skeleton_3d, limb_of, new_figure
+from ..plotting import LIMB_COLOURS, draw_skeleton_2d, limb_of, new_figure
 
 __all__ = [
     "figure_2_1_skeleton",
