@@ -464,12 +464,12 @@ def figure_5_2_distance_matrix():
     st = standin("table5_3")
     truth = st.frame_classes
     names = {int(c): f"{n} (true {int(c)})" for c, n in zip(st.classes, st.behaviours)}
-    fig = new_figure(14, 5.8)
+    fig = new_figure(14, 5.4)
     axes = fig.subplots(1, 2)
     pc = classify("table5_3", "pc_composition")
     pa = classify("table5_3", "principal_angles")
-    _distance_panel(fig, axes[0], pc, truth, names, f"5.2 (text): mean L1 between loadings, up to sign; theta = {pc.threshold:g}", "distance")
-    _distance_panel(fig, axes[1], pa, truth, names, f"principal angles (not in the thesis): RMS sine; theta = {pa.threshold:g}", "distance")
+    _distance_panel(fig, axes[0], pc, truth, names, f"5.2 (text): mean L1 between loadings\n(up to sign); theta = {pc.threshold:g}", "distance")
+    _distance_panel(fig, axes[1], pa, truth, names, f"principal angles (not in the thesis)\nRMS sine; theta = {pa.threshold:g}", "distance")
     fig.suptitle("Figure 5.2 stand-in: segment-to-segment distances on the Table 5.3 stand-in (text PCA segments; white dots: within theta)", fontsize=9)
     return fig
 
