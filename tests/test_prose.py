@@ -154,6 +154,9 @@ def claims_ch5() -> list[str]:
     def length(rows) -> int:
         return sum(r.last - r.first + 1 for r in rows)
 
+    def recipe_classes(name: str) -> list[tuple[int, str]]:
+        return sorted({(r.cls, r.behaviour) for r in load_recipe(name)})
+
     decisions = table("fig5_1_decisions")
     inside = decisions[(decisions.behaviour_before == "walk") & ~decisions.within_1s_of_join]
     near = decisions[decisions.within_1s_of_join].iloc[0]
@@ -177,6 +180,12 @@ def claims_ch5() -> list[str]:
         f"before the join at {near.nearest_true_join})",
         f"$d$ there is {near.ratio_to_previous:.3f} of $d$ at the previous cut",
         f'is "new" (ratio {last.ratio_to_previous:.3f})',
+        # the class numbers the prose gives each stand-in behaviour are the recipe's
+        "classes " + ", ".join(f"{c} = {b}" for c, b in recipe_classes("table5_1")) + ".",
+        ", ".join(
+            f"class {c} = {b}" if "_" not in b else f"class {c} = {b.replace('_rotation', ' rotation').replace('_', '-')} (`{b}`)"
+            for c, b in recipe_classes("table5_3")
+        ),
     ]
 
 
