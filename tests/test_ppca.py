@@ -120,3 +120,22 @@ def test_distance_curve_validates(kwargs, message):
     arguments = {"start": 0, "r": 2, **kwargs}
     with pytest.raises(InputError, match=message):
         ppca_distance_curve(two_behaviours(), **arguments)
+
+
+def test_fast_equals_reference_when_a_segment_starts_in_a_held_pose():
+    """Frames 1-600 held: the first model's covariance is rounding noise only; both paths must
+    see the same isotropic floor, r = 0, and cut where the motion resumes."""
+    X = two_behaviours() + 50.0
+    X[:400] = X[399]
+    fast = segment_ppca(X)
+    reference = segment_ppca(X, method="reference")
+    np.testing.assert_array_equal(fast.cuts, reference.cuts)
+    np.testing.assert_array_equal(fast.r, reference.r)
+    assert fast.r[0] == 0 and fast.cuts[0] == 400
+    np.testing.assert_allclose(fast.distance, reference.distance, rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("value", [0.0, 42.0])
+def test_a_motion_of_equal_frames_is_refused(value):
+    with pytest.raises(InputError, match="frames of X are equal"):
+        segment_ppca(np.full((400, 3), value))

@@ -25,7 +25,12 @@ R = 15 but not (a) whether ``r`` is re-chosen as ``K`` grows (we fix it from the
 like PCA-SVD fixes it), (b) the covariance normalisation (``K-1``), (c) the exact peak rule
 (above), (d) what happens near the end (the search stops when fewer than ``horizon`` frames
 follow the model). ``sigma^2`` is floored at ``1e-12`` times the largest eigenvalue, so constant
-columns (which CMU files have, e.g. ``rclavicle``) do not make ``C`` singular. Mahalanobis
+columns (which CMU files have, e.g. ``rclavicle``) do not make ``C`` singular, and every variance
+at ``(HELD_RTOL max|X|)^2`` (``HELD_RTOL = 1e-10``, the held-pose tolerance of
+:mod:`mocaplib.segmentation.pca`): a model of held frames (a held pose, whose covariance is only
+rounding noise, computed differently by the two paths) is then an isotropic Gaussian of that
+variance in both paths, its ``r`` is 0, and the frames that leave the pose give a large, equal
+``H`` in both. A motion whose frames are all equal raises InputError. Mahalanobis
 distances are unit-free, so ``threshold`` means the same whatever the feature's units.
 
 The model is updated exactly: running float64 sums of the frames (shifted by the first window's
@@ -49,7 +54,7 @@ import numpy as np
 
 from ..errors import InputError
 from ._validation import check_choice, check_integer
-from .pca import _check_X, choose_rank
+from .pca import HELD_RTOL, _check_X, choose_rank
 
 __all__ = ["PPCASegmentation", "segment_ppca", "ppca_distance_curve"]
 
@@ -114,19 +119,25 @@ def _check(window: object, horizon: object, step: object, tau: object, threshold
     return window, horizon, step, float(tau), float(threshold)
 
 
-def _mahalanobis_mean(frames: np.ndarray, mean: np.ndarray, covariance: np.ndarray, r: int) -> float:
+def _variance_floor(X: np.ndarray) -> float:
+    """Absolute floor of every variance: ``(HELD_RTOL max|X|)^2``, the squared deviation below
+    which frames count as equal (a held pose, :mod:`mocaplib.segmentation.pca`)."""
+    return (HELD_RTOL * float(np.abs(X).max())) ** 2
+
+
+def _mahalanobis_mean(frames: np.ndarray, mean: np.ndarray, covariance: np.ndarray, r: int, floor: float = 0.0) -> float:
     """Mean squared Mahalanobis distance of ``frames`` under the PPCA model of ``covariance``."""
     eigenvalues, vectors = np.linalg.eigh(covariance)
     eigenvalues, vectors = eigenvalues[::-1], vectors[:, ::-1]
     discarded = eigenvalues[r:]
     sigma2 = float(discarded.mean()) if discarded.size else 0.0
-    sigma2 = max(sigma2, _SIGMA_FLOOR * float(max(eigenvalues[0], 0.0)), np.finfo(float).tiny)
+    sigma2 = max(sigma2, _SIGMA_FLOOR * float(max(eigenvalues[0], 0.0)), floor, np.finfo(float).tiny)
     variances = np.concatenate([np.maximum(eigenvalues[:r], sigma2), np.full(eigenvalues.size - r, sigma2)])
     projected = (frames - mean) @ vectors
     return float(np.mean(np.sum(projected**2 / variances, axis=1)))
 
 
-def _distance_values(X: np.ndarray, start: int, r: int, window: int, horizon: int, step: int, method: str):
+def _distance_values(X: np.ndarray, start: int, r: int, window: int, horizon: int, step: int, method: str, floor: float = 0.0):
     """Yield ``(model_end, H)`` for ``K = window, window+step, ...`` (``model_end`` 1-based),
     lazily, so that a segmentation stops computing at its cut."""
     check_choice(method, "method", ("fast", "reference"))
@@ -148,7 +159,7 @@ def _distance_values(X: np.ndarray, start: int, r: int, window: int, horizon: in
             centred_mean = total / K
             covariance = (outer - K * np.outer(centred_mean, centred_mean)) / (K - 1)
             mean = centred_mean + shift
-        yield start + K, _mahalanobis_mean(X[start + K : start + K + horizon], mean, covariance, r)
+        yield start + K, _mahalanobis_mean(X[start + K : start + K + horizon], mean, covariance, r, floor)
 
 
 def ppca_distance_curve(
@@ -166,7 +177,7 @@ def ppca_distance_curve(
     start = check_integer(start, "start (0-based first frame)", minimum=0, maximum=X.shape[0] - 1)
     r = check_integer(r, "r", minimum=0, maximum=X.shape[1])
     window, horizon, step = _check_sizes(window, horizon, step)
-    pairs = list(_distance_values(X, start, r, window, horizon, step, method))
+    pairs = list(_distance_values(X, start, r, window, horizon, step, method, _variance_floor(X)))
     ends = np.array([e for e, _ in pairs], dtype=int)
     return ends, np.array([h for _, h in pairs], dtype=float)
 
@@ -224,6 +235,9 @@ def segment_ppca(
     n = X.shape[0]
     if n < window + horizon:
         raise InputError(f"the motion has {n} frames; PPCA segmentation needs at least window + horizon = {window + horizon}")
+    floor = _variance_floor(X)
+    if np.square(X - X.mean(axis=0)).sum() <= n * X.shape[1] * floor:
+        raise InputError(f"all {n} frames of X are equal (within {HELD_RTOL:g} of max|x|): there is nothing to segment")
     cuts: list[int] = []
     ends: list[np.ndarray] = []
     curves: list[np.ndarray] = []
@@ -233,8 +247,9 @@ def segment_ppca(
     while n - start >= window + horizon:
         first = X[start : start + window]
         sigma2 = np.linalg.svd(first - first.mean(axis=0), compute_uv=False) ** 2
-        r = choose_rank(sigma2, tau, ">")
-        model_end, H, cut_index = _scan(_distance_values(X, start, r, window, horizon, step, method), threshold)
+        held = sigma2.sum() <= window * X.shape[1] * floor
+        r = 0 if held else choose_rank(sigma2, tau, ">")
+        model_end, H, cut_index = _scan(_distance_values(X, start, r, window, horizon, step, method, floor), threshold)
         ends.append(model_end)
         curves.append(H)
         owners.append(np.full(H.size, len(ranks)))
