@@ -283,3 +283,17 @@ def test_a_held_segment_is_a_class_of_its_own():
         assert result.ranks[0] == 0 and np.all(np.isinf(result.distance[0, 1:]))
         assert result.segment_classes[0] == 1 and 1 not in result.segment_classes[1:].tolist()
     assert distance_matrix([np.zeros((56, 0)), np.eye(56)[:, :2]])[0, 1] == np.inf
+
+
+def test_the_theses_features_work_with_the_defaults():
+    """The 56 joint angles, six of them constant, need no preprocessing for Chapter 5's methods
+    (the PCA's principal vectors simply have zero loadings there)."""
+    import mocaplib
+
+    X = mocaplib.joint_angles(mocaplib.load_trial("86_01"))
+    assert np.sum(np.ptp(X, axis=0) == 0) >= 1
+    pca = segment_pca(X)
+    for method in METHODS:
+        result = method(X, pca=pca)
+        assert result.n_segments == pca.cuts.size + 1 and np.all(result.ranks >= 1)
+        assert np.all(np.isfinite(result.distance[np.triu_indices(result.n_segments, 1)])) or method is segment_error_change
