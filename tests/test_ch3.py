@@ -75,6 +75,9 @@ def test_sensitivity_evidence():
     assert int((sweep.thesis_matched >= 2).sum()) == 9
     assert sweep["f1@1s"].min() == 0.0 and sweep["f1@1s"].max() == pytest.approx(0.7273, abs=TOL)
     assert sweep.n_cuts.min() == 0 and sweep.n_cuts.max() == 16
+    # "the text variant with lag 1 finds 14" (notebook prose)
+    text_lag = sweep[(sweep.variant == "text") & (sweep.parameter == "lag")].set_index("value").n_cuts
+    assert text_lag[1] == 14
 
 
 def test_readable_version_equals_the_library_on_86_01():
