@@ -1,7 +1,8 @@
 """Wall time of every benchmark method on the five trials, and time against length.
 
-Expected duration: about 6 minutes on 2 cores (the GMM BIC sweeps, ruptures' KernelCPD on raw
-degrees at 120 fps, and the scaling study's 28,685-frame concatenation take most of it).
+Expected duration: about 8 minutes on a shared 2-core machine (7.5 min measured at a load
+average of 8; the GMM BIC sweeps, Binseg, ruptures' KernelCPD on raw degrees at 120 fps, and the
+scaling study's 28,685-frame concatenation take most of it).
 
 The same methods as ``notebooks/06_benchmark.ipynb`` (``mocaplib.benchmark.METHODS``), each
 timed on one run (``--repeats N``: the fastest of N). The measurements are written to
@@ -11,7 +12,12 @@ notebook and ``mocaplib.chapters.ch6`` only read: commit them after a remeasurem
 study runs every method on prefixes of 86_10 (1,000 to 7,583 frames) and on the five trials
 concatenated (28,685 frames); ``--no-scaling`` skips it.
 
-Usage: ``python benchmarks/bench_methods.py [--repeats N] [--no-scaling]``.
+Numeric libraries are limited to one thread each (``--threads``, default 1, through
+threadpoolctl), as in ``bench_pca.py``: on a shared 2-core machine several BLAS threads per
+process mostly wait for each other, and the times then say more about the neighbours than about
+the method.
+
+Usage: ``python benchmarks/bench_methods.py [--repeats N] [--threads N] [--no-scaling]``.
 """
 
 from __future__ import annotations
@@ -29,27 +35,41 @@ import sklearn
 from mocaplib.chapters import ch6
 
 
+_THREADS = 1
+
+
 def machine_description(seconds: float) -> str:
     """What the measurement ran on, in plain words."""
     try:
         load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     except OSError:
         load = "unknown"
-    threads = os.environ.get("OMP_NUM_THREADS", "unset")
+    threads = _THREADS
     return (
         f"measured {datetime.date.today().isoformat()} by benchmarks/bench_methods.py in {seconds / 60:.1f} min\n"
         f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}\n"
         f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, scikit-learn {sklearn.__version__}\n"
-        f"OMP_NUM_THREADS={threads}; load average at the end (1, 5, 15 min): {load}"
+        f"numeric library threads per process: {threads}; load average at the end (1, 5, 15 min): {load}"
     )
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=1, help="time each run N times, keep the fastest (default 1)")
+    parser.add_argument("--threads", type=int, default=1, help="threads of the numeric libraries (default 1)")
     parser.add_argument("--no-scaling", action="store_true", help="skip the time-against-length study")
     args = parser.parse_args(argv)
-    print("bench_methods: about 6 minutes on 2 cores", flush=True)
+    from threadpoolctl import threadpool_limits
+
+    global _THREADS
+    _THREADS = args.threads
+    with threadpool_limits(limits=args.threads):
+        run(args)
+
+
+def run(args: argparse.Namespace) -> None:
+    """Measure and write the files (see the module docstring)."""
+    print("bench_methods: about 8 minutes on a shared 2-core machine", flush=True)
     start = time.perf_counter()
     out = ch6.MEASURED_DIR
     out.mkdir(parents=True, exist_ok=True)

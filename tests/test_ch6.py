@@ -113,3 +113,21 @@ def test_times_are_read_from_the_committed_measurement():
 def test_findings_name_their_metric():
     for line in ch6.findings():
         assert "F1" in line or "cuts found" in line, line
+
+
+def test_every_trial_gets_a_computed_explanation_of_its_misses():
+    lines = ch7.explain_misses()
+    misses = ch7.table_7_2_misses()
+    assert [line.split(":")[0] for line in lines] == list(TRIALS)
+    for trial, line in zip(TRIALS, lines):
+        n = int((misses["trial"] == trial).sum())
+        assert ("every labelled cut has a found cut" in line) == (n == 0)
+        assert line.count("misses the labelled cut") + line.count("adds a cut") == n
+
+
+def test_behaviour_segments_cover_the_trial():
+    for trial in TRIALS:
+        segments = ch7.behaviour_segments(trial)
+        assert segments["first"].iloc[0] == 1 and segments["last"].iloc[-1] == mocaplib.load_labels(trial).n_frames
+        assert (segments["first"].iloc[1:].to_numpy() == segments["last"].iloc[:-1].to_numpy() + 1).all()
+        assert segments["share"].between(0, 1).all()
