@@ -18,15 +18,34 @@ def test_readme_opens_with_the_two_commands():
 
 def test_results_rows_match_the_benchmark_summary():
     section = README.split("## Results", 1)[1].split("\n## ", 1)[0]
-    rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| method") and "---" not in line]
+    lines = [line for line in section.splitlines() if line.startswith("| ")]
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    assert header == ["method", "told", "preprocessing", "F1 @ 0.5 s", "F1 @ 1 s", "F1 @ 1 s (Time2State)", "covering", "cuts found / true"]
+    rows = [line for line in lines[1:] if "---" not in line]
     summary = pd.read_csv(PROJECT_ROOT / "figures" / "table6_2_benchmark_summary.csv").set_index("method")
-    assert len(rows) == len(summary)
+    assert [c.strip() for row in rows for c in row.strip("|").split("|")][::8] == list(summary.index)
     for row in rows:
         cells = [c.strip() for c in row.strip("|").split("|")]
-        method, told, f1_half, f1_one, covering, found = cells
+        method, told, preprocessing, f1_half, f1_one, f1_second, cover, found = cells
         expected = summary.loc[method]
-        assert told == expected["told"]
+        assert told == expected["told"] and preprocessing == expected["preprocessing"]
         assert float(f1_half) == round(float(expected["f1@0.5s"]), 2)
         assert float(f1_one) == round(float(expected["f1@1s"]), 2)
-        assert float(covering) == round(float(expected["covering"]), 2)
-        assert re.fullmatch(r"[0-9.]+ / [0-9.]+", found) and float(found.split(" / ")[0]) == round(float(expected["n_found"]), 1)
+        if pd.isna(expected["f1@1s_time2state"]):
+            assert f1_second == "-"
+        else:
+            assert float(f1_second) == round(float(expected["f1@1s_time2state"]), 2)
+        assert float(cover) == round(float(expected["covering"]), 2)
+        assert re.fullmatch(r"[0-9.]+ / [0-9.]+", found)
+        assert float(found.split(" / ")[0]) == round(float(expected["n_found"]), 1)
+        assert float(found.split(" / ")[1]) == round(float(expected["n_true"]), 1)
+
+
+def test_results_quote_the_held_out_segmenter_numbers():
+    from mocaplib.chapters import ch7
+
+    section = " ".join(README.split("## Results", 1)[1].split("\n## ", 1)[0].split())
+    numbers = ch7.key_numbers()
+    assert f"F1 at 1 s {numbers['held_out_f1_1s']:.2f}" in section
+    assert f"F1 at 0.5 s {numbers['held_out_f1_half']:.2f}" in section
+    assert f"frame accuracy {numbers['held_out_accuracy']:.2f}" in section
