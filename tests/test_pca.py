@@ -285,3 +285,41 @@ def test_a_motion_of_equal_frames_is_refused(value):
     X += value * 1e-15 * np.random.default_rng(0).standard_normal(X.shape)  # rounding-level noise
     with pytest.raises(InputError, match="frames of X are equal"):
         segment_pca(X)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"window": 240.0}, "window must be an integer"),
+        ({"window": float("inf")}, "window must be an integer"),
+        ({"tau": float("nan")}, "tau must be a finite number"),
+        ({"tau": "0.9"}, "tau must be a real number"),
+        ({"k_sigma": float("inf")}, "k_sigma must be a finite number"),
+        ({"k_sigma": True}, "k_sigma must be a real number"),
+        ({"lag": np.inf}, "lag must be an integer"),
+        ({"variant": ["text"]}, "variant must be one of"),
+        ({"method": np.array(["fast", "reference"])}, "method must be one of"),
+    ],
+)
+def test_non_integer_non_finite_and_unhashable_parameters(kwargs, message):
+    with pytest.raises(InputError, match=message):
+        segment_pca(np.random.default_rng(0).standard_normal((500, 5)), **kwargs)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda X: choose_rank([3.0, np.nan], 0.9), "finite values"),
+        (lambda X: choose_rank([3.0, 1.0], 0.9, "="), "rank rule"),
+        (lambda X: choose_rank([3.0, 1.0], float("nan")), "tau"),
+        (lambda X: projection_errors(X, start=1.5, r=1), "start must be an integer"),
+        (lambda X: projection_errors(X, start=1, r=6), "r must be at most 5"),
+        (lambda X: segment_bases(X, [300], r=6), "r must lie in 0..5"),
+        (lambda X: segment_bases(X, [300], r=[1, 2, 3]), "one per segment"),
+        (lambda X: segment_bases(X, [1e19]), "whole numbers"),
+        (lambda X: segment_bases(X, [300.5]), "whole numbers"),
+    ],
+)
+def test_helpers_refuse_bad_values(call, message):
+    with pytest.raises(InputError, match=message):
+        call(np.random.default_rng(0).standard_normal((500, 5)))

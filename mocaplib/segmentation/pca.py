@@ -341,6 +341,7 @@ def segment_pca(
     """
     A = _check_X(X)
     cfg = _resolve(variant, window, tau, lag, k_sigma, A.shape[0], min_history)
+    check_choice(method, "method", ("fast", "reference"))
     cfg["held_limit"] = _held_limit(A)
     if _is_held(float(np.square(A - A.mean(0)).sum()), A.shape[0], cfg):
         raise InputError(
