@@ -254,7 +254,7 @@ def test_more_bad_parameters_raise_input_error(aba, call, message):
         lambda: segment_bounds([5], 0),
         lambda: assign_classes("a", 0.5),
         lambda: assign_classes(np.full((2, 2), np.nan), 0.5),
-        lambda: assign_classes(np.zeros((2, 2)), 10**400 if False else float("inf")),
+        lambda: assign_classes(np.zeros((2, 2)), float("inf")),
         lambda: error_change_classes(["a"]),
         lambda: error_change_classes([1.0, np.nan]),
         lambda: error_change_classes(np.ones((2, 2))),

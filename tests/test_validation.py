@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 
 from mocaplib.errors import InputError
-from mocaplib.segmentation._validation import check_frames
+from mocaplib.segmentation._validation import (
+    check_choice,
+    check_flag,
+    check_frames,
+    check_integer,
+    check_labels,
+    check_real,
+    check_whole_numbers,
+)
 from mocaplib.segmentation.classification import segment_error_change
 from mocaplib.segmentation.gmm import segment_gmm
 from mocaplib.segmentation.pca import segment_pca
@@ -63,15 +71,6 @@ def test_every_method_reports_bad_frames_the_same_way(method):
     with pytest.raises(InputError, match=r"first at frame 100, column 1"):
         method(X)
 
-
-from mocaplib.segmentation._validation import (  # noqa: E402
-    check_choice,
-    check_flag,
-    check_integer,
-    check_labels,
-    check_real,
-    check_whole_numbers,
-)
 
 
 @pytest.mark.parametrize("value", [150.0, float("inf"), float("nan"), True, np.bool_(False), "3", None, 2.5])
