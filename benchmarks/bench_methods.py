@@ -1,11 +1,12 @@
 """Wall time of every benchmark method on the five trials, and time against length.
 
-Expected duration: about 8 minutes on a shared 2-core machine (7.5 min measured at a load
-average of 8; the GMM BIC sweeps, Binseg, ruptures' KernelCPD on raw degrees at 120 fps, and the
-scaling study's 28,685-frame concatenation take most of it).
+Expected duration: about 5 minutes on 2 cores (4.2 min measured at a load average of 2.5; 7.5 min
+at a load average of 8; the GMM BIC sweeps, Binseg, ruptures' KernelCPD on raw degrees at 120 fps,
+and the scaling study's 28,685-frame concatenation take most of it).
 
 The same methods as ``notebooks/06_benchmark.ipynb`` (``mocaplib.benchmark.METHODS``), each
-timed on one run (``--repeats N``: the fastest of N). The measurements are written to
+timed as the fastest of three runs (``--repeats N``: of N; the scaling study times one run).
+The measurements are written to
 ``benchmarks/measured/`` -- ``times.csv`` (trial, method, seconds), ``scaling.csv`` (method,
 n_frames, seconds, error) and ``machine.txt`` (when and on what they were measured) -- which the
 notebook and ``mocaplib.chapters.ch6`` only read: commit them after a remeasurement. The scaling
@@ -38,7 +39,7 @@ from mocaplib.chapters import ch6
 _THREADS = 1
 
 
-def machine_description(seconds: float) -> str:
+def machine_description(seconds: float, repeats: int, scaling: bool = True) -> str:
     """What the measurement ran on, in plain words."""
     try:
         load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
@@ -49,13 +50,15 @@ def machine_description(seconds: float) -> str:
         f"measured {datetime.date.today().isoformat()} by benchmarks/bench_methods.py in {seconds / 60:.1f} min\n"
         f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}\n"
         f"Python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, scikit-learn {sklearn.__version__}\n"
-        f"numeric library threads per process: {threads}; load average at the end (1, 5, 15 min): {load}"
+        f"numeric library threads per process: {threads}; per-trial times: fastest of {repeats} run(s)\n"
+        f"load average at the end (1, 5, 15 min): {load}"
+        + ("" if scaling else "\nscaling.csv not remeasured (--no-scaling): kept from an earlier run")
     )
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=1, help="time each run N times, keep the fastest (default 1)")
+    parser.add_argument("--repeats", type=int, default=3, help="time each run N times, keep the fastest (default 3)")
     parser.add_argument("--threads", type=int, default=1, help="threads of the numeric libraries (default 1)")
     parser.add_argument("--no-scaling", action="store_true", help="skip the time-against-length study")
     args = parser.parse_args(argv)
@@ -69,7 +72,7 @@ def main(argv: list[str] | None = None) -> None:
 
 def run(args: argparse.Namespace) -> None:
     """Measure and write the files (see the module docstring)."""
-    print("bench_methods: about 8 minutes on a shared 2-core machine", flush=True)
+    print("bench_methods: about 5 minutes on 2 cores (more on a loaded machine)", flush=True)
     start = time.perf_counter()
     out = ch6.MEASURED_DIR
     out.mkdir(parents=True, exist_ok=True)
@@ -85,7 +88,7 @@ def run(args: argparse.Namespace) -> None:
         print()
         print(ch6.growth_summary())
     seconds = time.perf_counter() - start
-    (out / "machine.txt").write_text(machine_description(seconds) + "\n", encoding="utf-8")
+    (out / "machine.txt").write_text(machine_description(seconds, args.repeats, not args.no_scaling) + "\n", encoding="utf-8")
     print()
     print((out / "machine.txt").read_text(encoding="utf-8"))
 

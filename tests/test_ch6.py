@@ -94,12 +94,14 @@ def test_behaviour_classifier_scores_and_published_references():
         assert table.loc[trial, "fixed_accuracy"] == pytest.approx(mocaplib.frame_accuracy(truth, results[trial]["fixed"].frame_classes), abs=1e-3)
 
 
-def test_standins_classifier_beats_the_thesis_methods_on_frame_accuracy():
+def test_standins_classifier_beats_the_thesis_methods_on_accuracy_and_ari():
     table = ch7.table_7_4_behaviours_standins()
     for name, part in table.groupby("standin"):
-        ours = part.loc[part["method"] == "segment_behaviours", "frame_accuracy"].item()
-        thesis = part.loc[part["method"].isin(["error_change", "pc_composition"]), "frame_accuracy"]
-        assert ours > thesis.max(), name
+        for score in ("frame_accuracy", "ari"):
+            ours = part.loc[part["method"] == "segment_behaviours", score].item()
+            thesis = part.loc[part["method"].isin(["error_change", "pc_composition"]), score]
+            assert ours > thesis.max(), (name, score)
+        assert (part["n_found_cuts"] < part["n_true_cuts"]).all()  # no method finds every true join
 
 
 def test_times_are_read_from_the_committed_measurement():
