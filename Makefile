@@ -5,6 +5,13 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 PYTEST_NBVAL := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
 
+# One thread per numeric library: results do not depend on the machine's core count (thread
+# counts change the order of floating-point sums), and a notebook kernel beside the test process
+# never oversubscribes the cores (OpenMP threads that spin-wait slow each other down by 10x).
+export OMP_NUM_THREADS := 1
+export OPENBLAS_NUM_THREADS := 1
+export MKL_NUM_THREADS := 1
+
 .PHONY: setup data notebooks reproduce test unit nbval benchmark book claspy clean
 
 setup: $(STAMP)

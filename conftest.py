@@ -10,6 +10,11 @@
 import os
 import tempfile
 
+# One thread per numeric library, as `make` sets it (see the Makefile): set before numpy loads,
+# and inherited by the notebook kernels.
+for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
 os.environ["MOCAPLIB_OFFLINE"] = "1"
 os.environ.setdefault("MOCAPLIB_FIGURES", tempfile.mkdtemp(prefix="mocaplib-figures-"))
 os.environ.setdefault("MOCAPLIB_RESULT_CACHE", tempfile.mkdtemp(prefix="mocaplib-results-"))

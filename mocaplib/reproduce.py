@@ -76,11 +76,14 @@ def merge_streams(outputs: list[dict]) -> list[dict]:
 def execute(path: Path) -> float:
     """Execute one notebook in place; returns the wall time in seconds.
 
-    The kernel inherits ``MOCAPLIB_PROGRESS=0``: no progress bar is recorded in the outputs.
+    The kernel inherits ``MOCAPLIB_PROGRESS=0`` (no progress bar is recorded in the outputs) and
+    one thread per numeric library (results independent of the core count).
     """
     import papermill
 
     os.environ["MOCAPLIB_PROGRESS"] = "0"
+    for variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(variable, "1")  # as the Makefile and the tests: one thread per library
 
     start = time.perf_counter()
     papermill.execute_notebook(
