@@ -49,7 +49,7 @@ __all__ = [
     "preprocess",
 ]
 
-#: The 14 joints of Barbic et al.'s quaternion pose (SPEC.md, from the paper's secondary sources).
+#: The 14 joints of Barbic et al.'s quaternion pose (as secondary sources describe Barbic et al.'s pose).
 BARBIC_JOINTS = (
     "lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head",
     "rhumerus", "rradius", "lhumerus", "lradius", "rfemur", "rtibia", "lfemur", "ltibia",

@@ -70,7 +70,7 @@ EXPECTED_STANDIN = {
     ("table5_3", "principal_angles"): (11, 7, 0.72, 0.516),
 }
 
-#: Published means (SPEC.md), exactly.
+#: Published means (Krueger et al. 2017's per-trial accuracies), exactly.
 PUBLISHED_MEANS = {"ACA": 0.862, "HACA": 0.848, "Vogele2014": 0.898}
 
 

@@ -73,7 +73,7 @@ Proportions, an alternative reading (5.2)
     squared loadings (non-negative, summing to 1, sign-free), and theta = 0.7 is then on the
     natural [0, 2] scale of an L1 distance between two proportion vectors, whereas raw loadings
     of 56 channels give L1 distances of several units. Available as ``metric="proportions"``;
-    the default stays the reading of SPEC.md (loadings, compared up to sign).
+    the default stays the reading as loadings (the columns of V), compared up to sign.
 Threshold comparisons
     A segment joins a class if the distance is ``<= theta`` (the text: new behaviour if
     ``d > theta``).

@@ -29,7 +29,7 @@ References
 ----------
 J. Barbic, A. Safonova, J.-Y. Pan, C. Faloutsos, J. K. Hodgins, N. S. Pollard, "Segmenting
 motion capture data into distinct behaviors", Graphics Interface 2004, pp. 185-194 (section on
-the GMM method). Thesis Chapter 4 and Appendix C (``../shared/thesis/SPEC.md``). scikit-learn's
+the GMM method). Thesis Chapter 4 and Appendix C. scikit-learn's
 :class:`~sklearn.mixture.GaussianMixture` does the EM.
 """
 

@@ -21,7 +21,7 @@ Two readings of the thesis are implemented (``variant``):
     needs, the std is tiny and the first test fires on almost any motion (a synthetic sine
     motion is cut at the first tested frame), so the statistics are asked to span one lag.
 ``"listing"``, Appendix C ``pcasegmentation.m`` as printed
-    ``tau = 0.95``; the helper ``pcasvd`` is not printed and is read as SPEC.md says (centre,
+    ``tau = 0.95``; the helper ``pcasvd`` is not printed and is read as its name and use suggest (centre,
     SVD, ``r`` = first index where the cumulative share *reaches* ``tau``, i.e. ``>=``);
     ``d(K) = e(K) - e(K-1)`` (lag 1, although the listing declares ``l = 60``); mean and std over
     ``d(startcut+step+1 : K)``, i.e. from the segment's ``k+1``-th frame *up to and including*
@@ -84,7 +84,7 @@ References
 ----------
 J. Barbic, A. Safonova, J.-Y. Pan, C. Faloutsos, J. K. Hodgins, N. S. Pollard, "Segmenting
 motion capture data into distinct behaviors", Graphics Interface 2004, pp. 185-194.
-Thesis section 3.2 and Appendix C (see ``../shared/thesis/SPEC.md``).
+Thesis section 3.2 and Appendix C (the listing ``pcasegmentation.m``).
 """
 
 from __future__ import annotations
@@ -221,7 +221,7 @@ class SegmentBasis:
 
 def choose_rank(sigma2: np.ndarray, tau: float, rule: str = ">") -> int:
     """Smallest ``r`` whose cumulative share of ``sigma2`` (decreasing) is ``> tau`` (``rule=">"``,
-    thesis text) or ``>= tau`` (``rule=">="``, the listing's ``pcasvd`` as read by SPEC.md)."""
+    thesis text) or ``>= tau`` (``rule=">="``, the listing's ``pcasvd`` as read here)."""
     check_choice(rule, "rank rule", (">", ">="))
     tau = check_real(tau, "tau", minimum=0.0, maximum=1.0, strict_minimum=True, strict_maximum=True)
     try:
