@@ -1,4 +1,4 @@
-"""Command line: python -m mocaplib segment INPUT ... -o OUT [--method pca|gmm|changepoints] [options].
+"""Command line: python -m mocaplib segment INPUT ... -o OUT [--method pca|gmm|changepoints|behaviours] [options].
 
 Segments motions (features: the 56 non-root joint angles, as the thesis) and writes every
 segment as seg_001.amc, seg_002.amc, ... plus segments.json (cuts, parameters, the input's
@@ -229,6 +229,31 @@ def _cp_check(args: argparse.Namespace, given: set[str]) -> str | None:
 
 
 register_method("changepoints", _cp_run, _cp_arguments, help="kernel change points on standardised features, the number of cuts chosen without labels")
+
+# ---- behaviours (change points, then which segments are the same behaviour; segmentation.behaviours)
+def _beh_arguments(group: Any) -> None:
+    from .segmentation.behaviours import LINKAGES, THRESHOLD_RULES
+
+    group.add_argument("--beh-linkage", choices=LINKAGES, default="average", help="how segment groups are merged (default average)")
+    group.add_argument("--beh-threshold", type=_real("> 0"), default=0.7, metavar="T", help="where the grouping stops (default 0.7)")
+    group.add_argument("--beh-threshold-rule", choices=THRESHOLD_RULES, default="relative", help="relative: T times the median distance between consecutive segments (default); absolute: T itself")  # fmt: skip
+
+
+def _beh_run(X: np.ndarray, args: argparse.Namespace) -> tuple[np.ndarray, dict]:
+    from .segmentation.behaviours import segment_behaviours
+
+    result = segment_behaviours(
+        X, fps=args.input_fps, linkage=args.beh_linkage, threshold=args.beh_threshold, threshold_rule=args.beh_threshold_rule
+    )
+    parameters = dict(result.params)
+    parameters.update(n_classes=result.n_classes, segment_classes=result.segment_classes.tolist(), cut_distance=float(result.cut_distance))
+    return result.cuts, parameters
+
+
+register_method(
+    "behaviours", _beh_run, _beh_arguments,
+    help="the changepoints segments, grouped into behaviours without being told how many (segment_classes in segments.json)",
+)  # fmt: skip
 
 #: Checks across one method's options: ``check(args, given_dests) -> message or None``.
 _METHOD_CHECKS: dict[str, Callable[[argparse.Namespace, set[str]], str | None]] = {"gmm": _gmm_check, "changepoints": _cp_check}

@@ -73,3 +73,21 @@ def test_bad_option_is_a_one_line_usage_error(tmp_path, capsys, options, fragmen
 def test_changepoint_options_are_refused_with_another_method(tmp_path, capsys):
     status = main(["segment", TRIAL, "--method", "gmm", "--cp-n-cuts", "3", "-o", str(tmp_path / "o")])
     assert status == 2 and "--cp-n-cuts is an option of --method changepoints" in capsys.readouterr().err
+
+
+def test_behaviours_writes_the_segment_classes(tmp_path, angles):
+    out = tmp_path / "beh"
+    status = main(["segment", TRIAL, "--method", "behaviours", "--beh-threshold", "0.9", "-o", str(out)])
+    assert status == 0
+    doc = json.loads((out / "segments.json").read_text())
+    expected = mocaplib.segment_behaviours(angles, threshold=0.9)
+    assert doc["cuts"] == expected.cuts.tolist()
+    assert doc["parameters"]["segment_classes"] == expected.segment_classes.tolist()
+    assert doc["parameters"]["n_classes"] == expected.n_classes == len(set(expected.segment_classes.tolist()))
+    assert len(list(out.glob("seg_*.amc"))) == expected.segment_classes.size
+
+
+def test_behaviours_refuses_options_of_another_method(tmp_path, capsys):
+    status = main(["segment", TRIAL, "--method", "changepoints", "--beh-threshold", "0.5", "-o", str(tmp_path / "x")])
+    assert status == 2 and "--beh-threshold is an option of --method behaviours" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
