@@ -54,6 +54,7 @@ from threadpoolctl import threadpool_limits
 
 from .. import evaluation
 from ..cache import disk_cached
+from ..progress import progress
 from ..amc import CMU_FPS
 from ..data import load_trial
 from ..features import joint_angles
@@ -786,12 +787,13 @@ def table_4_2_scores(seed: int = SEED, trials: tuple[str, ...] = TRIALS) -> pd.D
 
 @output("table4_3_gmm_seed_spread.csv")
 def table_4_3_seed_spread(seeds: tuple[int, ...] = SEEDS, trials: tuple[str, ...] = TRIALS) -> pd.DataFrame:
-    """:func:`table_4_2_scores` for K true and K by BIC, once per seed."""
-    rows = []
-    for k_choice in ("true", "bic"):
-        for trial in trials:
-            for seed in seeds:
-                rows.append({"k_choice": k_choice, "seed": seed, **score_row(trial, run_gmm(trial, k_choice, seed))})
+    """:func:`table_4_2_scores` for K true and K by BIC, once per seed (a progress bar in a live
+    kernel or on a terminal: :mod:`mocaplib.progress`)."""
+    runs = [(k_choice, trial, seed) for k_choice in ("true", "bic") for trial in trials for seed in seeds]
+    rows = [
+        {"k_choice": k_choice, "seed": seed, **score_row(trial, run_gmm(trial, k_choice, seed))}
+        for k_choice, trial, seed in progress(runs, desc="GMM fits over seeds", total=len(runs))
+    ]
     return pd.DataFrame(rows)
 
 
