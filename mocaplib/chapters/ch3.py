@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from ..amc import CMU_FPS
+from ..cache import disk_cached
 from ..data import load_trial
 from ..evaluation import cut_score, evaluate_trial
 from ..features import joint_angles
@@ -92,9 +93,10 @@ def _features(trial: str) -> np.ndarray:
     return X
 
 
-@functools.lru_cache(maxsize=256)
+@disk_cached
 def run(trial: str = "86_01", variant: str = "text", tau: float | None = None, lag: int | None = None, k_sigma: float | None = None) -> PCASegmentation:
-    """``segment_pca`` of a trial's joint angles (cached)."""
+    """``segment_pca`` of a trial's joint angles (stored: :mod:`mocaplib.cache`; the sensitivity
+    grid, its tests and the notebook then compute each setting once)."""
     return segment_pca(_features(trial), variant=variant, tau=tau, lag=lag, k_sigma=k_sigma)
 
 

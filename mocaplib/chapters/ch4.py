@@ -54,7 +54,7 @@ from threadpoolctl import threadpool_limits
 
 from .. import evaluation
 from ..cache import disk_cached
-from ..progress import progress
+from ..parallel import parallel_map
 from ..amc import CMU_FPS
 from ..data import load_trial
 from ..features import joint_angles
@@ -790,11 +790,15 @@ def table_4_3_seed_spread(seeds: tuple[int, ...] = SEEDS, trials: tuple[str, ...
     """:func:`table_4_2_scores` for K true and K by BIC, once per seed (a progress bar in a live
     kernel or on a terminal: :mod:`mocaplib.progress`)."""
     runs = [(k_choice, trial, seed) for k_choice in ("true", "bic") for trial in trials for seed in seeds]
-    rows = [
-        {"k_choice": k_choice, "seed": seed, **score_row(trial, run_gmm(trial, k_choice, seed))}
-        for k_choice, trial, seed in progress(runs, desc="GMM fits over seeds", total=len(runs))
-    ]
+    # the fits are independent: spread over the cores (same results whatever the number of workers)
+    fits = parallel_map(_fit_for_spread, runs, desc="GMM fits over seeds")
+    rows = [{"k_choice": k_choice, "seed": seed, **score_row(trial, fit)} for (k_choice, trial, seed), fit in zip(runs, fits)]
     return pd.DataFrame(rows)
+
+
+def _fit_for_spread(run: tuple[str, str, int]) -> GMMSegmentation:
+    k_choice, trial, seed = run
+    return run_gmm(trial, k_choice, seed)
 
 
 @output("fig4_4_gmm_seed_spread.png")

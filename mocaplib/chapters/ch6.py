@@ -32,6 +32,7 @@ from ..features import joint_angles
 from ..labels import load_labels
 from ..outputs import output
 from ..plotting import new_figure
+from ..parallel import parallel_map
 from ..progress import progress
 
 __all__ = [
@@ -81,16 +82,21 @@ def benchmark_runs(trials: tuple[str, ...] = TRIALS, methods: tuple[str, ...] | 
     ``methods``: names of :data:`mocaplib.benchmark.METHODS` to run (default all). The runs' wall
     times are not used by any output (see the module docstring).
     """
-    chosen = [m for m in METHODS if methods is None or m.name in methods]
-    runs = []
-    jobs = [(trial, method) for trial in trials for method in chosen]
-    data: dict[str, np.ndarray] = {}
-    for trial, method in progress(jobs, desc="benchmark", total=len(jobs)):
-        if trial not in data:
-            data[trial] = joint_angles(load_trial(trial))
-        labels = load_labels(trial)
-        runs.append((trial, run_method(method, data[trial], len(labels.cuts), len(labels.behaviours))))
-    return tuple(runs)
+    chosen = [m.name for m in METHODS if methods is None or m.name in methods]
+    jobs = [(trial, name) for trial in trials for name in chosen]
+    # independent runs, spread over the cores (same results whatever the number of workers)
+    return tuple(zip(trials_of(jobs), parallel_map(_run_one, jobs, desc="benchmark")))
+
+
+def trials_of(jobs: list[tuple[str, str]]) -> list[str]:
+    return [trial for trial, _ in jobs]
+
+
+def _run_one(job: tuple[str, str]) -> MethodRun:
+    """One method on one trial's joint angles, told the trial's numbers of cuts and behaviours."""
+    trial, name = job
+    labels = load_labels(trial)
+    return run_method(_METHOD[name], joint_angles(load_trial(trial)), len(labels.cuts), len(labels.behaviours))
 
 
 def _all_runs(trials: tuple[str, ...], methods: tuple[str, ...] | None, held_out: bool) -> list[tuple[str, MethodRun]]:
