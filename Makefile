@@ -4,6 +4,8 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 PYTEST_NBVAL := --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
+# the ten slowest tests are printed at the end of every run: the loop must stay under 5 minutes
+PYTEST_DURATIONS := --durations=10
 
 # One thread per numeric library: results do not depend on the machine's core count (thread
 # counts change the order of floating-point sums), and a notebook kernel beside the test process
@@ -36,7 +38,7 @@ reproduce: notebooks
 
 # Unit tests, nbval over the committed notebooks, figure/table regression. No network.
 test: setup
-	MOCAPLIB_OFFLINE=1 $(PY) -m pytest tests notebooks $(PYTEST_NBVAL)
+	MOCAPLIB_OFFLINE=1 $(PY) -m pytest tests notebooks $(PYTEST_NBVAL) $(PYTEST_DURATIONS)
 
 unit: setup
 	MOCAPLIB_OFFLINE=1 $(PY) -m pytest tests

@@ -42,12 +42,12 @@ from ..benchmark import (
 from ..cache import disk_cached
 from ..data import load_trial
 from ..evaluation import adjusted_rand, f1_score, frame_accuracy
-from ..features import joint_angles, preprocess
+from ..features import joint_angles
 from ..labels import load_labels
 from ..outputs import output
 from ..plotting import new_figure
-from ..segmentation.behaviours import BehaviourSegmentation, group_segments, segment_behaviours, segment_mmd
-from ..segmentation.changepoints import KERNELS, ChangepointSegmentation, choose_n_cuts, kernel_gram, segment_changepoints
+from ..segmentation.behaviours import BehaviourSegmentation, group_behaviours, segment_behaviours, segment_distances
+from ..segmentation.changepoints import KERNELS, ChangepointSegmentation, choose_n_cuts, segment_changepoints
 
 __all__ = [
     "FPS",
@@ -258,25 +258,11 @@ def _grouping_scores(truth: np.ndarray, result: BehaviourSegmentation) -> tuple[
 
 
 def _group(X: np.ndarray, seg: ChangepointSegmentation, distances: np.ndarray, g: GroupingCandidate) -> BehaviourSegmentation:
-    classes, cut = group_segments(distances, linkage=g.linkage, threshold=g.threshold, threshold_rule=g.threshold_rule)
-    lengths = np.diff(np.concatenate(([0], seg.cuts, [X.shape[0]])))
-    params = dict(seg.params, linkage=g.linkage, threshold=g.threshold, threshold_rule=g.threshold_rule)
-    return BehaviourSegmentation(
-        cuts=seg.cuts,
-        segment_classes=classes,
-        frame_classes=np.repeat(classes, lengths),
-        n_classes=int(classes.max()) + 1,
-        distances=distances,
-        cut_distance=cut,
-        segmentation=seg,
-        params=params,
-    )
+    return group_behaviours(seg, distances, linkage=g.linkage, threshold=g.threshold, threshold_rule=g.threshold_rule)
 
 
 def _distances(X: np.ndarray, seg: ChangepointSegmentation) -> np.ndarray:
-    pre = preprocess(X, fps=FPS, target_fps=seg.params["target_fps"])
-    bounds = np.concatenate(([0], seg.cuts // seg.factor, [pre.X.shape[0]])).astype(int)
-    return segment_mmd(kernel_gram(pre.X, seg.params["kernel"]), bounds)
+    return segment_distances(X, seg, fps=FPS)
 
 
 @disk_cached

@@ -36,7 +36,7 @@ from ..features import CMU_FPS, preprocess
 from ._validation import check_frames
 from .changepoints import ChangepointSegmentation, kernel_gram, segment_changepoints
 
-__all__ = ["LINKAGES", "THRESHOLD_RULES", "segment_mmd", "group_segments", "BehaviourSegmentation", "segment_behaviours"]
+__all__ = ["LINKAGES", "THRESHOLD_RULES", "segment_mmd", "group_segments", "BehaviourSegmentation", "segment_behaviours", "segment_distances", "group_behaviours"]
 
 #: Linkages of :func:`group_segments` (``scipy.cluster.hierarchy.linkage`` methods).
 LINKAGES = ("average", "complete", "single")
@@ -199,27 +199,45 @@ def segment_behaviours(
     """
     A = check_frames(X, min_frames=2)
     seg = segmentation if segmentation is not None else segment_changepoints(A, fps=fps, **segmenter)
+    return group_behaviours(seg, segment_distances(A, seg, fps=fps), linkage=linkage, threshold=threshold, threshold_rule=threshold_rule)
+
+
+def segment_distances(X: Any, segmentation: ChangepointSegmentation, *, fps: float = CMU_FPS) -> np.ndarray:
+    """MMD between the segments of ``segmentation``, on ``X`` preprocessed as the segmenter did
+    (same features, frame rate and kernel); ``(n_segments, n_segments)``."""
+    A = check_frames(X, min_frames=2)
+    seg = segmentation
     if not isinstance(seg, ChangepointSegmentation):
         raise InputError(f"segmentation must be a ChangepointSegmentation; got {type(seg).__name__}")
-    kernel = seg.params.get("kernel", "cosine")
-    target = seg.params.get("target_fps", fps)
-    pre = preprocess(A, fps=fps, target_fps=target)
-    n = A.shape[0]
-    if seg.n_frames != n:
-        raise InputError(f"segmentation is of a sequence of {seg.n_frames} frames; X has {n}")
-    blocks = seg.cuts // seg.factor
-    bounds = np.concatenate(([0], blocks, [pre.X.shape[0]])).astype(int)
-    D = segment_mmd(kernel_gram(pre.X, kernel), bounds)
-    classes, cut_distance = group_segments(D, linkage=linkage, threshold=threshold, threshold_rule=threshold_rule)
-    lengths = np.diff(np.concatenate(([0], seg.cuts, [n])))
+    if seg.n_frames != A.shape[0]:
+        raise InputError(f"segmentation is of a sequence of {seg.n_frames} frames; X has {A.shape[0]}")
+    pre = preprocess(A, fps=fps, target_fps=seg.params.get("target_fps", fps))
+    bounds = np.concatenate(([0], seg.cuts // seg.factor, [pre.X.shape[0]])).astype(int)
+    return segment_mmd(kernel_gram(pre.X, seg.params.get("kernel", "cosine")), bounds)
+
+
+def group_behaviours(
+    segmentation: ChangepointSegmentation,
+    distances: np.ndarray,
+    *,
+    linkage: str = "average",
+    threshold: float = 0.7,
+    threshold_rule: str = "relative",
+) -> BehaviourSegmentation:
+    """Group the segments of ``segmentation`` by their ``distances`` (:func:`segment_distances`)
+    with :func:`group_segments`; the parameters as in :func:`segment_behaviours`."""
+    seg = segmentation
+    classes, cut_distance = group_segments(distances, linkage=linkage, threshold=threshold, threshold_rule=threshold_rule)
+    lengths = np.diff(np.concatenate(([0], seg.cuts, [seg.n_frames])))
     params = dict(seg.params)
+    kernel = seg.params.get("kernel", "cosine")
     params.update(distance=f"MMD, {kernel} kernel", linkage=linkage, threshold=float(threshold), threshold_rule=threshold_rule)
     return BehaviourSegmentation(
         cuts=seg.cuts,
         segment_classes=classes,
         frame_classes=np.repeat(classes, lengths),
         n_classes=int(classes.max()) + 1,
-        distances=D,
+        distances=distances,
         cut_distance=cut_distance,
         segmentation=seg,
         params=params,
