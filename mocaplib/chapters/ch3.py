@@ -34,6 +34,7 @@ from ..evaluation import cut_score, evaluate_trial
 from ..features import joint_angles
 from ..labels import load_labels
 from ..outputs import output
+from ..parallel import parallel_map
 from ..plotting import label_colours, new_figure
 from ..segmentation.pca import PCASegmentation, segment_pca
 
@@ -241,6 +242,11 @@ def table_3_1_pca_cuts(trial: str = "86_01") -> pd.DataFrame:
     return table
 
 
+def _sensitivity_run(setting: tuple[str, str, str, float]) -> PCASegmentation:
+    trial, variant, parameter, value = setting
+    return run(trial, variant, **{parameter: value})
+
+
 def sensitivity(trial: str = "86_01") -> pd.DataFrame:
     """Cuts and scores of both variants as one parameter moves (others at the variant's values).
 
@@ -248,14 +254,13 @@ def sensitivity(trial: str = "86_01") -> pd.DataFrame:
     thesis_matched: how many of the thesis's six printed PCA cuts have a found cut within
     :data:`THESIS_MATCH_FRAMES` frames (one-to-one).
     """
-    from tqdm import tqdm
-
     labels = load_labels(trial)
     thesis_cuts = np.array([r[3] for r in THESIS_TABLE_3_1[:-1]])
     settings = [(v, p, x) for v in VARIANTS for p, values in SWEEPS.items() for x in values]
     rows = []
-    for variant, parameter, value in tqdm(settings, desc="sensitivity", disable=None, leave=False):
-        res = run(trial, variant, **{parameter: value})
+    # independent runs, spread over the cores (same results whatever the number of workers)
+    results = parallel_map(_sensitivity_run, [(trial, v, p, x) for v, p, x in settings], desc="sensitivity")
+    for (variant, parameter, value), res in zip(settings, results):
         rows.append(
             {
                 "variant": variant,

@@ -777,12 +777,14 @@ def table_4_2_scores(seed: int = SEED, trials: tuple[str, ...] = TRIALS) -> pd.D
     ``listing``, of its last K's labels).
     ``log_likelihood``: mean per-frame log-likelihood of the fit.
     """
-    rows = []
-    for k_choice, n_init in SCORE_SETTINGS:
-        for trial in trials:
-            result = run_gmm(trial, k_choice, seed, n_init)
-            rows.append({"k_choice": k_choice, "n_init": n_init, **score_row(trial, result)})
+    runs = [(trial, k_choice, seed, n_init) for k_choice, n_init in SCORE_SETTINGS for trial in trials]
+    fits = parallel_map(_fit, runs, desc="GMM fits")  # independent: spread over the cores
+    rows = [{"k_choice": k_choice, "n_init": n_init, **score_row(trial, fit)} for (trial, k_choice, _, n_init), fit in zip(runs, fits)]
     return pd.DataFrame(rows)
+
+
+def _fit(arguments: tuple[str, int | str, int, int]) -> GMMSegmentation:
+    return run_gmm(*arguments)
 
 
 @output("table4_3_gmm_seed_spread.csv")
