@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.metadata
+import inspect
 import os
 import pickle
 import tempfile
@@ -77,14 +78,23 @@ def code_fingerprint() -> str:
 
 
 def _key(function: Callable[..., Any], args: tuple, kwargs: dict) -> str:
-    text = repr((function.__module__, function.__qualname__, args, sorted(kwargs.items()), code_fingerprint()))
+    # bound to the signature with defaults applied: f(a), f(a, 1) and f(x=a) share one result
+    try:
+        bound = inspect.signature(function).bind(*args, **kwargs)
+        bound.apply_defaults()
+        arguments = sorted(bound.arguments.items())
+    except (TypeError, ValueError):
+        arguments = [("args", args), *sorted(kwargs.items())]
+    text = repr((function.__module__, function.__qualname__, arguments, code_fingerprint()))
     return hashlib.sha256(text.encode()).hexdigest()
 
 
 def disk_cached(function: F) -> F:
     """Store ``function``'s result on disk under a key of its arguments and the code (see above).
 
-    The arguments must have a stable ``repr`` (strings, numbers, tuples of them). A result is
+    The arguments must have a stable ``repr`` (strings, numbers, tuples of them); they are bound to
+    the signature with its defaults first, so every way of passing the same values shares one
+    stored result. A result is
     written atomically (a unique temporary file, then a rename), so concurrent processes never
     read a half-written file; an unreadable stored file is recomputed and replaced. The function
     is also memoised in memory for the life of the process.
@@ -92,7 +102,7 @@ def disk_cached(function: F) -> F:
 
     @functools.lru_cache(maxsize=None)
     @functools.wraps(function)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
+    def wrapper(*args: Any, **kwargs: Any) -> Any:  # (in memory: one entry per way of calling)
         folder = result_cache_dir()
         if folder is None:
             return function(*args, **kwargs)
