@@ -2,7 +2,8 @@
 
 Every notebook ends with :func:`show_versions`. Its output changes from run to run (the commit,
 the seconds), so that cell is tagged ``volatile``: :mod:`mocaplib.reproduce` clears its output
-before the notebook is saved and nbval has nothing of it to compare.
+before the notebook is saved and tags it ``nbval-ignore-output``, so nbval runs it and compares
+nothing.
 """
 
 from __future__ import annotations

@@ -28,12 +28,16 @@ NOTEBOOKS_DIR = PROJECT_ROOT / "notebooks"
 _VOLATILE_NOTEBOOK_KEYS = ("papermill", "widgets")
 _VOLATILE_CELL_KEYS = ("papermill", "execution")
 
+#: nbval's tag for a cell that is run but whose output is not compared.
+NBVAL_IGNORE_TAG = "nbval-ignore-output"
+
 
 def strip_volatile_metadata(path: Path) -> None:
     """Remove run timestamps from a notebook's metadata and the outputs of ``volatile`` cells.
 
-    Other outputs and execution counts stay (nbval compares them). A volatile cell keeps no
-    execution count either, so nbval runs it without comparing anything.
+    Other outputs and execution counts stay (nbval compares them). A volatile cell keeps its
+    execution count and gets nbval's ``nbval-ignore-output`` tag: nbval runs it and compares
+    nothing.
     """
     notebook = json.loads(path.read_text(encoding="utf-8"))
     for key in _VOLATILE_NOTEBOOK_KEYS:
@@ -41,9 +45,12 @@ def strip_volatile_metadata(path: Path) -> None:
     for cell in notebook.get("cells", []):
         for key in _VOLATILE_CELL_KEYS:
             cell.get("metadata", {}).pop(key, None)
-        if cell.get("cell_type") == "code" and VOLATILE_TAG in cell.get("metadata", {}).get("tags", []):
+        tags = cell.get("metadata", {}).get("tags", [])
+        if cell.get("cell_type") == "code" and VOLATILE_TAG in tags:
+            # executed (it keeps its execution count) but nothing of it kept or compared
             cell["outputs"] = []
-            cell["execution_count"] = None
+            if NBVAL_IGNORE_TAG not in tags:
+                cell["metadata"]["tags"] = [*tags, NBVAL_IGNORE_TAG]
         if cell.get("cell_type") == "code":
             cell["outputs"] = merge_streams(cell.get("outputs", []))
     path.write_text(json.dumps(notebook, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")

@@ -40,6 +40,7 @@ def test_volatile_cells_widget_state_and_timestamps_are_removed(tmp_path):
     saved = json.loads(path.read_text())
     assert saved["metadata"] == {"kernelspec": {"name": "python3"}}
     volatile, printing = saved["cells"]
-    assert volatile["outputs"] == [] and volatile["execution_count"] is None and "execution" not in volatile["metadata"]
+    assert volatile["outputs"] == [] and volatile["execution_count"] == 3 and "execution" not in volatile["metadata"]
+    assert volatile["metadata"]["tags"] == ["volatile", "nbval-ignore-output"]  # run by nbval, not compared
     assert printing["outputs"] == [_stream("stdout", ["x\n", "y\n"])] and printing["execution_count"] == 4
     assert printing["metadata"] == {}
